@@ -1,0 +1,1 @@
+"""Identification stages, one lmfit stage per component test (issue 4)."""

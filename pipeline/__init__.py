@@ -1,0 +1,1 @@
+"""Orchestration: the command line behind the make targets, and the stage order."""

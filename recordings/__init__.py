@@ -1,0 +1,1 @@
+"""Rig recordings: MCAP format, CSV import, test catalogue, excitations, virtual rig (issue 3)."""

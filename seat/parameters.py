@@ -1,0 +1,263 @@
+"""The seat's parameter set: typed, in SI, with units, checked on construction.
+
+Symbols follow the paper's nomenclature and Appendix A (``A_ef``, ``delta_as``, ``k_ff`` ...).
+Two named seats ship in ``seat/data/seats.toml``: ``conventional`` (no reservoir) and
+``modified`` (reservoir and throttle), both built on Appendix A; ``section5_optimum`` is the
+paper's reported optimum. Parameter files are TOML; a value is either a number in SI or
+``{ value = ..., unit = "..." }`` in one of the display units of :mod:`seat.units`.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from seat.units import UnitError, to_si
+
+
+class ParameterError(ValueError):
+    """A parameter set that cannot describe a physical seat; the message names the parameter."""
+
+
+def _p(unit: str, text: str) -> Any:
+    return field(metadata={"unit": unit, "text": text})
+
+
+@dataclass(frozen=True)
+class SeatParameters:
+    """Every parameter of the seat model (paper section 3.3, 4.3, Appendix A), SI units."""
+
+    # air spring (eqs. 3-6, 13-14)
+    A_ef: float = _p("m^2", "effective area of the air spring")
+    delta_as: float = _p("1", "reduction ratio of the air spring")
+    h0: float = _p("m", "initial height of the air spring")
+    A_as: float = _p("m^2", "wall surface of the air spring")
+    alpha_as: float = _p("W/(m^2 K)", "heat transfer coefficient of the air spring")
+    # shock absorber (eq. 7)
+    d1: float = _p("N s/m", "linear damping coefficient")
+    d2: float = _p("N (s/m)^2", "quadratic damping coefficient")
+    d3: float = _p("N (s/m)^3", "cubic damping coefficient")
+    delta_d: float = _p("1", "reduction ratio of the shock absorber")
+    # friction, Bouc-Wen (eq. 8)
+    k_ff: float = _p("N/m", "stiffness at the change of movement direction")
+    beta: float = _p("1/m", "hysteresis shape parameter beta")
+    gamma: float = _p("1/m", "hysteresis shape parameter gamma")
+    # end-stop buffers (eqs. 9-11)
+    k_d1: float = _p("N/m", "linear stiffness of the bottom buffers")
+    k_d3: float = _p("N/m^3", "cubic stiffness of the bottom buffers")
+    k_u1: float = _p("N/m", "linear stiffness of the top buffers")
+    k_u3: float = _p("N/m^3", "cubic stiffness of the top buffers")
+    d_d: float = _p("m", "lower limit of travel without bottom-buffer contact")
+    d_u: float = _p("m", "upper limit of travel without top-buffer contact")
+    # masses and gravity (eqs. 2, 12)
+    m: float = _p("kg", "suspended (load) mass, the default load of a simulation")
+    m_s: float = _p("kg", "mass of the suspension affixed to the suspended mass")
+    g: float = _p("m/s^2", "gravity constant")
+    # gas and ambient
+    p0: float = _p("Pa", "atmospheric pressure")
+    kappa: float = _p("1", "adiabatic coefficient")
+    R: float = _p("J/(kg K)", "gas constant of air")
+    T_w: float = _p("K", "wall temperature of air spring and reservoir")
+    # reservoir and throttle (eqs. 13-20), used when ``reservoir`` is true
+    V_add: float = _p("m^3", "volume of the additional air reservoir")
+    A_add: float = _p("m^2", "wall surface of the additional air reservoir")
+    alpha_add: float = _p("W/(m^2 K)", "heat transfer coefficient of the reservoir")
+    C: float = _p("m^3/(s Pa)", "critical conductance of the throttle (ISO 6358)")
+    b: float = _p("1", "critical pressure ratio of the throttle (ISO 6358)")
+    rho_norm: float = _p("kg/m^3", "density at standard conditions (ISO 6358)")
+    T_norm: float = _p("K", "temperature at standard conditions (ISO 6358)")
+    r_lam: float = _p("1", "pressure ratio above which the throttle flow is laminar (not in the paper)")
+    reservoir: bool = field(default=False, metadata={"unit": "", "text": "reservoir and throttle fitted"})
+    name: str = field(default="custom", metadata={"unit": "", "text": "name of the seat"})
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    @property
+    def friction_saturation(self) -> float:
+        """Saturation force of the corrected Bouc-Wen friction, k_ff/(β+γ) [N]."""
+        return self.k_ff / (self.beta + self.gamma)
+
+    @property
+    def ride_height(self) -> float:
+        """Relative displacement at mid travel, (d_d + d_u)/2 [m], where the seat is levelled."""
+        return 0.5 * (self.d_d + self.d_u)
+
+    def replace(self, **changes: Any) -> SeatParameters:
+        """A copy with some values changed (SI), validated again."""
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        """All values, SI."""
+        return asdict(self)
+
+
+NUMERIC = tuple(f.name for f in fields(SeatParameters) if f.name not in ("reservoir", "name"))
+UNITS: dict[str, str] = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
+
+
+def _require(ok: bool, name: str, why: str) -> None:
+    if not ok:
+        raise ParameterError(f"parameter {name}: {why}")
+
+
+def validate(p: SeatParameters) -> None:
+    """Refuse a parameter set that is not physical, naming the first offending parameter."""
+    for name in NUMERIC:
+        value = getattr(p, name)
+        _require(isinstance(value, (int, float)) and not isinstance(value, bool), name,
+                 f"must be a number, got {value!r}")
+        _require(math.isfinite(value), name, f"must be finite, got {value!r}")
+    positive = ("A_ef", "delta_as", "h0", "delta_d", "m", "g", "p0", "R", "T_w", "V_add",
+                "C", "rho_norm", "T_norm")
+    for name in positive:
+        _require(getattr(p, name) > 0, name, f"must be > 0, got {getattr(p, name)!r}")
+    non_negative = ("A_as", "alpha_as", "d1", "d3", "k_ff", "k_d1", "k_d3", "k_u1", "k_u3",
+                    "m_s", "A_add", "alpha_add", "d_d")
+    for name in non_negative:
+        _require(getattr(p, name) >= 0, name, f"must be >= 0, got {getattr(p, name)!r}")
+    _require(p.kappa > 1, "kappa", f"must be > 1 (ratio of specific heats), got {p.kappa!r}")
+    _require(p.d_d < p.d_u, "d_d", f"must be below d_u ({p.d_d!r} >= {p.d_u!r})")
+    _require(0 < p.b < 1, "b", f"must lie in (0, 1), got {p.b!r}")
+    _require(p.b < p.r_lam < 1, "r_lam", f"must lie in (b, 1) = ({p.b!r}, 1), got {p.r_lam!r}")
+    _require(p.beta + p.gamma > 0, "beta",
+             f"beta + gamma must be > 0 for the friction to saturate, got {p.beta + p.gamma!r}")
+    # eq. 7: d1 + d2 u + d3 u^2 > 0 for all u, so the damper never feeds energy in
+    linear = p.d2 == 0 and p.d3 == 0 and p.d1 > 0
+    _require(linear or (p.d1 > 0 and p.d3 > 0 and p.d2**2 < 4 * p.d1 * p.d3), "d2",
+             f"d2^2 >= 4*d1*d3 ({p.d2**2:.4g} >= {4 * p.d1 * p.d3:.4g}): "
+             "the damper polynomial would feed energy in at some velocity")
+    _require(p.h0 + p.d_d / p.delta_as > 0, "h0", "air-spring volume must stay positive over the travel")
+
+
+# --- files -----------------------------------------------------------------------------------
+
+
+def _read_toml(path: Path | str) -> dict[str, Any]:
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ParameterError(f"{path}: no such parameter file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{path}: not valid TOML ({exc})") from None
+
+
+def _values_si(table: dict[str, Any], origin: str) -> dict[str, float]:
+    """Parameter values from a TOML table, converted once to SI."""
+    out: dict[str, float] = {}
+    for name, raw in table.items():
+        if name not in UNITS or name in ("reservoir", "name"):
+            raise ParameterError(f"{origin}: unknown parameter {name!r}")
+        if isinstance(raw, dict):
+            if set(raw) != {"value", "unit"}:
+                raise ParameterError(f"{origin}: parameter {name}: give {{ value = ..., unit = ... }}")
+            value, unit = raw["value"], raw["unit"]
+        else:
+            value, unit = raw, UNITS[name]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(f"{origin}: parameter {name}: must be a number, got {value!r}")
+        try:
+            out[name] = to_si(float(value), str(unit), UNITS[name])
+        except UnitError as exc:
+            raise ParameterError(f"{origin}: parameter {name}: {exc}") from None
+    return out
+
+
+def _data_file(name: str) -> Path:
+    return Path(str(resources.files("seat") / "data" / name))
+
+
+def appendix_a() -> dict[str, float]:
+    """The paper's Appendix A, SI (without the seat's choices)."""
+    path = _data_file("appendix_a.toml")
+    return _values_si(_read_toml(path)["parameters"], str(path))
+
+
+def named_seats() -> tuple[str, ...]:
+    """Names of the seats shipped in ``seat/data/seats.toml``."""
+    table = _read_toml(_data_file("seats.toml"))
+    return tuple(k for k in table if k != "model")
+
+
+def named(name: str) -> SeatParameters:
+    """A shipped seat: ``conventional``, ``modified`` or ``section5_optimum``."""
+    path = _data_file("seats.toml")
+    table = _read_toml(path)
+    if name == "model" or name not in table:
+        raise ParameterError(f"unknown seat {name!r} (known: {', '.join(named_seats())})")
+    values = appendix_a() | _values_si(table["model"], f"{path} [model]")
+    seat = table[name]
+    values |= _values_si(seat.get("parameters", {}), f"{path} [{name}]")
+    return _construct(values, reservoir=bool(seat["reservoir"]), name=name, origin=str(path))
+
+
+def conventional() -> SeatParameters:
+    """The conventional seat: Appendix A, no reservoir."""
+    return named("conventional")
+
+
+def modified() -> SeatParameters:
+    """The modified seat: Appendix A with the reservoir and throttle."""
+    return named("modified")
+
+
+def _construct(values: dict[str, Any], *, reservoir: bool, name: str, origin: str) -> SeatParameters:
+    missing = [n for n in NUMERIC if n not in values]
+    if missing:
+        raise ParameterError(f"{origin}: parameter {missing[0]}: missing")
+    try:
+        return SeatParameters(**values, reservoir=reservoir, name=name)
+    except ParameterError as exc:
+        raise ParameterError(f"{origin}: {exc}") from None
+
+
+def load(path: Path | str) -> SeatParameters:
+    """Read a parameter file written by :func:`save` or by hand.
+
+    ``[seat]`` gives ``name``, ``reservoir`` and optionally ``base`` (a named seat whose values
+    fill in what ``[parameters]`` leaves out).
+    """
+    table = _read_toml(path)
+    head = table.get("seat", {})
+    unknown = set(table) - {"seat", "parameters"}
+    if unknown:
+        raise ParameterError(f"{path}: unknown section [{sorted(unknown)[0]}]")
+    values: dict[str, Any] = {}
+    if "base" in head:
+        values = named(str(head["base"])).as_dict()
+        reservoir_default = values.pop("reservoir")
+        values.pop("name")
+    else:
+        reservoir_default = False
+    values |= _values_si(table.get("parameters", {}), str(path))
+    reservoir = head.get("reservoir", reservoir_default)
+    if not isinstance(reservoir, bool):
+        raise ParameterError(f"{path}: [seat] reservoir must be true or false")
+    return _construct(values, reservoir=reservoir, name=str(head.get("name", Path(path).stem)),
+                      origin=str(path))
+
+
+def dumps(p: SeatParameters) -> str:
+    """The parameter set as TOML, SI, one commented line per value (round-trips exactly)."""
+    lines = ["[seat]", f'name = "{p.name}"', f"reservoir = {'true' if p.reservoir else 'false'}",
+             "", "[parameters]  # SI units"]
+    for f in fields(SeatParameters):
+        if f.name in NUMERIC:
+            lines.append(f"{f.name} = {getattr(p, f.name)!r}  # [{f.metadata['unit']}] {f.metadata['text']}")
+    return "\n".join(lines) + "\n"
+
+
+def save(p: SeatParameters, path: Path | str, *, overwrite: bool = False) -> Path:
+    """Write ``p`` to ``path`` (temporary name, then rename); refuse to replace a file unless asked."""
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise ParameterError(f"{path}: exists already (pass overwrite=True to replace it)")
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(dumps(p), encoding="utf-8")
+    tmp.replace(path)
+    return path

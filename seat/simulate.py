@@ -1,0 +1,190 @@
+"""Public simulator: the seat on the shaker, or driven by a prescribed suspension motion.
+
+Both return a DataFrame indexed by time [s] (``df.attrs["units"]`` gives each column's unit):
+
+    z [m]        relative displacement x - x_s (free travel d_d < z < d_u)
+    z_dot [m/s]  relative velocity
+    x_ddot       seat's absolute acceleration [m/s²] (shaker; NaN for prescribed motion)
+    F_as, F_d, F_ff, F_b [N]  air spring, damper, friction, buffers (positive up on the mass)
+    p_as, p_add [Pa]          absolute pressures (p_add NaN without reservoir)
+    m_as, m_add [kg]          air masses (m_add NaN without reservoir)
+    mdot [kg/s]  throttle mass flow into the air spring
+    T_as, T_add [K]           air temperatures
+    F_total [N]  (prescribed motion only) F_as + F_d + F_ff + F_b, what the load cell reads
+
+Integration step: ``substeps`` SSP-RK3 steps per input sample; by default the smallest number that
+keeps the step h at or below :data:`DEFAULT_MAX_STEP`, which ``tests/test_simulator.py`` shows to
+be converged (halving it changes the outputs by less than the tolerances stated there). The
+fastest mode is the friction's approach to saturation, with rate (β+γ)|ż|; SSP-RK3 is stable for
+rate·h < 2.51, so a run whose (β+γ)·max|ż|·h exceeds :data:`MAX_FRICTION_RATE_STEP` is run
+again with as many more substeps as that needs (shaker), or planned so from the start
+(prescribed motion, where ż is known).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import numpy as np
+import pandas as pd
+
+from seat import kernel
+from seat.equilibrium import initial_state
+from seat.parameters import ParameterError, SeatParameters
+
+DEFAULT_MAX_STEP = 1e-3  # s
+MAX_FRICTION_RATE_STEP = 2.0  # (β+γ)·|ż|·h, below the SSP-RK3 stability limit 2.51
+SWITCHES = ("friction", "damper", "buffers", "heat_transfer")
+
+UNITS = {"z": "m", "z_dot": "m/s", "x_ddot": "m/s^2", "F_as": "N", "F_d": "N", "F_ff": "N",
+         "F_b": "N", "p_as": "Pa", "p_add": "Pa", "m_as": "kg", "m_add": "kg", "mdot": "kg/s",
+         "T_as": "K", "T_add": "K", "F_total": "N"}
+
+
+# z, z_dot, F_as, F_d, F_ff, F_b, p_as, m_as: finite in every mode and seat
+_ALWAYS_FINITE = [0, 1, 3, 4, 5, 6, 7, 9]
+
+
+class InputError(ValueError):
+    """An input signal or option the simulator cannot use; the message names it."""
+
+
+def parameter_vector(p: SeatParameters, load_mass: float,
+                     switch_off: Iterable[str] = ()) -> np.ndarray:
+    """The kernel's parameter vector; ``switch_off`` removes components by name (see SWITCHES)."""
+    off = set(switch_off)
+    unknown = off - set(SWITCHES)
+    if unknown:
+        raise InputError(f"switch_off: unknown component {sorted(unknown)[0]!r} "
+                         f"(known: {', '.join(SWITCHES)})")
+    P = np.zeros(kernel.N_PARAMS)
+    P[kernel.A_EF], P[kernel.DELTA_AS], P[kernel.H0] = p.A_ef, p.delta_as, p.h0
+    P[kernel.A_AS], P[kernel.ALPHA_AS] = p.A_as, p.alpha_as
+    P[kernel.D1], P[kernel.D2], P[kernel.D3], P[kernel.DELTA_D] = p.d1, p.d2, p.d3, p.delta_d
+    P[kernel.K_FF], P[kernel.BETA], P[kernel.GAMMA] = p.k_ff, p.beta, p.gamma
+    P[kernel.K_D1], P[kernel.K_D3], P[kernel.K_U1], P[kernel.K_U3] = p.k_d1, p.k_d3, p.k_u1, p.k_u3
+    P[kernel.D_D], P[kernel.D_U] = p.d_d, p.d_u
+    P[kernel.M_TOT], P[kernel.G], P[kernel.P0] = load_mass + p.m_s, p.g, p.p0
+    P[kernel.KAPPA], P[kernel.R], P[kernel.T_W] = p.kappa, p.R, p.T_w
+    P[kernel.V_ADD], P[kernel.A_ADD], P[kernel.ALPHA_ADD] = p.V_add, p.A_add, p.alpha_add
+    P[kernel.C], P[kernel.B], P[kernel.RHO_NORM] = p.C, p.b, p.rho_norm
+    P[kernel.T_NORM], P[kernel.R_LAM] = p.T_norm, p.r_lam
+    P[kernel.RESERVOIR] = 1.0 if p.reservoir else 0.0
+    if "friction" in off:
+        P[kernel.K_FF] = 0.0
+    if "damper" in off:
+        P[[kernel.D1, kernel.D2, kernel.D3]] = 0.0
+    if "buffers" in off:
+        P[[kernel.K_D1, kernel.K_D3, kernel.K_U1, kernel.K_U3]] = 0.0
+    if "heat_transfer" in off:
+        P[[kernel.ALPHA_AS, kernel.ALPHA_ADD]] = 0.0
+    return P
+
+
+def default_substeps(fs: float) -> int:
+    """Integrator steps per input sample so that the step is at most DEFAULT_MAX_STEP."""
+    return max(1, math.ceil(1.0 / (fs * DEFAULT_MAX_STEP) - 1e-9))
+
+
+def _signal(values: object, name: str) -> np.ndarray:
+    x = np.ascontiguousarray(np.asarray(values, dtype=float))
+    if x.ndim != 1 or x.size < 2:
+        raise InputError(f"{name}: need a 1-D signal of at least 2 samples, got shape {x.shape}")
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        raise InputError(f"{name}: sample {bad[0]} is not finite ({x[bad[0]]!r})")
+    return x
+
+
+def _check_rate(fs: float, substeps: int | None) -> int:
+    if not (isinstance(fs, (int, float)) and math.isfinite(fs) and fs > 0):
+        raise InputError(f"fs: sample rate must be a positive number of Hz, got {fs!r}")
+    n_sub = default_substeps(fs) if substeps is None else substeps
+    if not (isinstance(n_sub, int) and n_sub >= 1):
+        raise InputError(f"substeps: must be a whole number >= 1, got {substeps!r}")
+    return n_sub
+
+
+def _substeps_for_friction(P: np.ndarray, v_max: float, fs: float, n_sub: int) -> int:
+    """Substeps that keep (β+γ)·v_max·h within MAX_FRICTION_RATE_STEP (at least ``n_sub``)."""
+    rate = (P[kernel.BETA] + P[kernel.GAMMA]) * v_max if P[kernel.K_FF] > 0 else 0.0
+    if not math.isfinite(rate):
+        return n_sub  # the run diverged; _check_finite reports it
+    return max(n_sub, math.ceil(rate / (fs * MAX_FRICTION_RATE_STEP) - 1e-9))
+
+
+def _check_finite(out: np.ndarray, what: str) -> None:
+    # a state that left the finite range never returns (NaN propagates), so the last row tells
+    if not np.isfinite(out[-1, _ALWAYS_FINITE]).all():
+        row = int(np.flatnonzero(~np.isfinite(out[:, _ALWAYS_FINITE]).all(axis=1))[0])
+        raise InputError(f"{what}: the simulation left the model's range at sample {row} "
+                         "(state not finite); check the input's level and the parameters")
+
+
+def _frame(out: np.ndarray, fs: float) -> pd.DataFrame:
+    t = pd.Index(np.arange(out.shape[0]) / fs, name="t")
+    df = pd.DataFrame(out, index=t, columns=list(kernel.COLUMNS), copy=False)
+    df.attrs["units"] = {c: UNITS[c] for c in df.columns}
+    return df
+
+
+def _load(p: SeatParameters, load_mass: float | None) -> float:
+    mass = p.m if load_mass is None else float(load_mass)
+    if not (math.isfinite(mass) and mass > 0):
+        raise ParameterError(f"parameter load_mass: must be > 0 kg, got {load_mass!r}")
+    return mass
+
+
+def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: float | None = None,
+             *, z_initial: float | None = None, substeps: int | None = None,
+             switch_off: Iterable[str] = ()) -> pd.DataFrame:
+    """The seat on the shaker, driven by the platform acceleration [m/s²] sampled at ``fs`` [Hz].
+
+    The seat starts at rest, levelled at ride height for ``load_mass`` [kg] (default ``p.m``);
+    ``z_initial`` [m] starts it elsewhere with the same air mass (isothermal). Only the platform
+    acceleration enters the equation of motion (eq. 2 in the relative coordinate).
+    """
+    a_s = _signal(platform_acc, "platform_acc")
+    n_sub = _check_rate(fs, substeps)
+    mass = _load(p, load_mass)
+    P = parameter_vector(p, mass, switch_off)
+    s = initial_state(p, mass, z_initial)
+    y0 = np.array([s.z, s.z_dot, s.F_ff, s.p_as, s.p_add, s.m_as, s.m_add])
+    out = np.empty((a_s.size, len(kernel.COLUMNS)))
+    kernel.run_shaker(P, a_s, float(fs), n_sub, y0, out)
+    if substeps is None:
+        finer = _substeps_for_friction(P, float(np.max(np.abs(out[:, 1]))), fs, n_sub)
+        if finer > n_sub:
+            kernel.run_shaker(P, a_s, float(fs), finer, y0, out)
+    _check_finite(out, "platform_acc")
+    return _frame(out, fs)
+
+
+def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: float | None = None,
+                        *, z_dot: object | None = None, substeps: int | None = None,
+                        switch_off: Iterable[str] = ()) -> pd.DataFrame:
+    """Forces and gas states for a prescribed relative displacement z(t) [m] sampled at ``fs``.
+
+    The air spring holds the air mass that levels the seat at ride height for ``load_mass``
+    [kg]; at t = 0 it is at wall temperature at z[0]. ``z_dot`` [m/s] defaults to the central
+    difference of z. The column ``F_total`` is the force the upper part's load cell reads.
+    """
+    z_in = _signal(z, "z")
+    n_sub = _check_rate(fs, substeps)
+    v_in = np.gradient(z_in, 1.0 / fs) if z_dot is None else _signal(z_dot, "z_dot")
+    if v_in.shape != z_in.shape:
+        raise InputError(f"z_dot: {v_in.size} samples where z has {z_in.size}")
+    mass = _load(p, load_mass)
+    P = parameter_vector(p, mass, switch_off)
+    s = initial_state(p, mass, float(z_in[0]))
+    y0 = np.array([s.z, s.z_dot, s.F_ff, s.p_as, s.p_add, s.m_as, s.m_add])
+    if substeps is None:
+        n_sub = _substeps_for_friction(P, float(np.max(np.abs(v_in))), fs, n_sub)
+    out = np.empty((z_in.size, len(kernel.COLUMNS)))
+    kernel.run_prescribed(P, z_in, np.ascontiguousarray(v_in), float(fs), n_sub, y0, out)
+    _check_finite(out, "z")
+    df = _frame(out, fs)
+    df["F_total"] = df["F_as"] + df["F_d"] + df["F_ff"] + df["F_b"]
+    df.attrs["units"]["F_total"] = UNITS["F_total"]
+    return df
