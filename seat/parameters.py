@@ -229,7 +229,10 @@ def load(path: Path | str) -> SeatParameters:
         raise ParameterError(f"{path}: unknown section [{sorted(unknown)[0]}]")
     values: dict[str, Any] = {}
     if "base" in head:
-        values = named(str(head["base"])).as_dict()
+        try:
+            values = named(str(head["base"])).as_dict()
+        except ParameterError as exc:
+            raise ParameterError(f"{path}: [seat] base: {exc}") from None
         reservoir_default = values.pop("reservoir")
         values.pop("name")
     else:

@@ -1,0 +1,142 @@
+"""Parameter sets: Appendix A as shipped, named seats, TOML round trip, units, refusals."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import seat
+from seat.parameters import NUMERIC, appendix_a, dumps
+
+# Appendix A of the paper, as printed (SI), typed in again here from the paper's text.
+PAPER_APPENDIX_A = {
+    "A_add": 0.1, "A_as": 0.1, "A_ef": 7.164e-3, "b": 0.5, "C": 1.322e-8, "d1": 5.96e3,
+    "d2": 24.34e3, "d3": 237.8e3, "d_d": 0.061, "d_u": 0.207, "g": 9.81, "h0": 0.042,
+    "k_d1": 6.38e3, "k_d3": 818e6, "k_ff": 215e3, "k_u1": 63.9e3, "k_u3": 583e6, "m": 100.0,
+    "m_s": 7.0, "p0": 1e5, "R": 287.0, "T_norm": 293.0, "T_w": 293.0, "V_add": 1.322e-3,
+    "alpha_add": 25.0, "alpha_as": 25.0, "beta": 2e3, "gamma": 2e3, "delta_as": 2.88,
+    "delta_d": 3.1286, "kappa": 1.4, "rho_norm": 1.293,
+}
+
+
+def test_appendix_a_as_printed():
+    values = appendix_a()
+    assert set(values) == set(PAPER_APPENDIX_A)
+    for name, printed in PAPER_APPENDIX_A.items():
+        assert values[name] == pytest.approx(printed, rel=1e-12), name
+
+
+def test_named_seats_follow_design_choices():
+    conv, mod = seat.conventional(), seat.modified()
+    assert not conv.reservoir and mod.reservoir
+    # DESIGN §Physics 7: Appendix A for both, δ_d included
+    for p in (conv, mod):
+        assert p.delta_d == 3.1286 and p.V_add == 1.322e-3 and p.C == 1.322e-8
+    opt = seat.named("section5_optimum")
+    assert opt.reservoir
+    assert opt.V_add == pytest.approx(1.5e-3) and opt.C == pytest.approx(1.32e-8)
+    assert opt.delta_d == 3.13
+
+
+def test_friction_saturation_and_static_pressure():
+    p = seat.conventional()
+    assert p.friction_saturation == pytest.approx(53.75)  # 215e3 / (2e3 + 2e3), DESIGN §Physics 3
+    # eq. 3 at rest: A_ef (p - p0)/δ_as = (m + m_s) g
+    assert seat.static_pressure(p, 100.0) == pytest.approx(1e5 + 107 * 9.81 * 2.88 / 7.164e-3)
+
+
+def test_toml_round_trip_is_exact(tmp_path):
+    for p in (seat.conventional(), seat.modified()):
+        path = seat.save(p, tmp_path / f"{p.name}.toml")
+        assert seat.load(path) == p
+
+
+def test_save_refuses_to_overwrite(tmp_path):
+    path = seat.save(seat.conventional(), tmp_path / "p.toml")
+    with pytest.raises(seat.ParameterError, match="exists already"):
+        seat.save(seat.modified(), path)
+    assert seat.load(path).name == "conventional"
+    seat.save(seat.modified(), path, overwrite=True)
+    assert seat.load(path).name == "modified"
+
+
+def test_display_units_converted_once(tmp_path):
+    path = tmp_path / "user.toml"
+    path.write_text('[seat]\nbase = "modified"\nname = "mine"\n[parameters]\n'
+                    'V_add = { value = 1.5, unit = "L" }\n'
+                    'C = { value = 1.32, unit = "L/(s·bar)" }\n'
+                    'd_d = { value = 61, unit = "mm" }\n'
+                    'p0 = { value = 1.01325, unit = "bar" }\n', encoding="utf-8")
+    p = seat.load(path)
+    assert p.V_add == pytest.approx(1.5e-3, rel=1e-15)
+    assert p.C == pytest.approx(1.32e-8, rel=1e-15)  # 1 L/(s·bar) = 1e-8 m³/(s·Pa)
+    assert p.d_d == pytest.approx(0.061)
+    assert p.p0 == pytest.approx(101325.0)
+    assert p.reservoir and p.name == "mine"
+    # saved in SI, read back the same
+    assert seat.load(seat.save(p, tmp_path / "again.toml")) == p
+
+
+@pytest.mark.parametrize(
+    ("changes", "names"),
+    [
+        ({"m": -1.0}, "parameter m"),
+        ({"m_s": -7.0}, "parameter m_s"),
+        ({"A_ef": 0.0}, "parameter A_ef"),
+        ({"d_d": 0.3}, "parameter d_d"),
+        ({"d_d": 0.207}, "parameter d_d"),
+        ({"b": 0.0}, "parameter b"),
+        ({"b": 1.0}, "parameter b"),
+        ({"beta": -2e3, "gamma": 1e3}, "parameter beta"),
+        ({"beta": -2e3, "gamma": 2e3}, "parameter beta"),
+        ({"d2": 2 * math.sqrt(5.96e3 * 237.8e3)}, "parameter d2"),
+        ({"d2": 1e6}, "parameter d2"),
+        ({"kappa": 1.0}, "parameter kappa"),
+        ({"C": float("nan")}, "parameter C"),
+        ({"k_ff": float("inf")}, "parameter k_ff"),
+        ({"r_lam": 0.4}, "parameter r_lam"),
+        ({"V_add": 0.0}, "parameter V_add"),
+    ],
+)
+def test_bad_values_refused_naming_the_parameter(changes, names):
+    with pytest.raises(seat.ParameterError, match=names) as info:
+        seat.conventional().replace(**changes)
+    assert "\n" not in str(info.value)
+
+
+def test_linear_damper_is_accepted():
+    # d2 = d3 = 0 with d1 > 0 dissipates at every velocity, although d2² = 4·d1·d3 = 0
+    assert seat.conventional().replace(d2=0.0, d3=0.0).d1 == 5.96e3
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ('[parameters]\nA_ef = 1\n', "parameter delta_as: missing"),
+        ('[seat]\nbase = "conventional"\n[parameters]\nA_eff = 1.0\n', "unknown parameter 'A_eff'"),
+        ('[seat]\nbase = "conventional"\n[parameters]\nV_add = { value = 1.5, unit = "gallon" }\n',
+         "parameter V_add: unknown unit 'gallon'"),
+        ('[seat]\nbase = "conventional"\n[parameters]\nV_add = { value = 1.5, unit = "bar" }\n',
+         "parameter V_add: unit 'bar' is not a unit of m^3"),
+        ('[seat]\nbase = "conventional"\n[parameters]\nm = "heavy"\n', "parameter m: must be a number"),
+        ('[seat]\nbase = "nosuchseat"\n', "unknown seat 'nosuchseat'"),
+        ('[seat]\nbase = "conventional"\nreservoir = "yes"\n', "reservoir must be true or false"),
+        ('[seat\n', "not valid TOML"),
+    ],
+)
+def test_bad_files_refused_in_one_line(tmp_path, body, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(body, encoding="utf-8")
+    with pytest.raises(seat.ParameterError) as info:
+        seat.load(path)
+    assert message in str(info.value)
+    assert str(info.value).startswith(str(path))
+    assert "\n" not in str(info.value)
+
+
+def test_every_numeric_parameter_has_a_unit():
+    assert "reservoir" not in NUMERIC
+    text = dumps(seat.modified())
+    for name in NUMERIC:
+        assert f"\n{name} = " in text
