@@ -1,5 +1,9 @@
 """The seat's physics: parameter sets, force laws (paper eqs. 2-20), and the fast simulator."""
 
+from seat._jit_cache import configure as _configure_jit_cache
+
+_configure_jit_cache()  # before the compiled modules below are imported
+
 from seat import forces
 from seat.equilibrium import InitialState, initial_state, linear_stiffness, static_pressure
 from seat.parameters import (

@@ -18,7 +18,7 @@ _F = float64
 _FASTMATH = {"arcp", "contract"}  # as seat.kernel.FASTMATH
 
 
-@vectorize([_F(_F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def air_spring_force(p_as, A_ef, delta_as, p0):
     """Air-spring force on the suspended mass, eq. 3: F_as = A_ef (p_as - p0) / δ_as [N].
 
@@ -27,19 +27,19 @@ def air_spring_force(p_as, A_ef, delta_as, p0):
     return A_ef * (p_as - p0) / delta_as
 
 
-@vectorize([_F(_F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def air_spring_volume(z, A_ef, delta_as, h0):
     """Air-spring volume, eq. 5: V_as = A_ef (z/δ_as + h0) [m³]."""
     return A_ef * (z / delta_as + h0)
 
 
-@vectorize([_F(_F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def gas_temperature(p, V, m, R):
     """Ideal-gas temperature, eqs. 6, 14, 16: T = p V / (m R) [K], m the current air mass."""
     return p * V / (m * R)
 
 
-@vectorize([_F(_F, _F, _F, _F, _F, _F, _F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def air_spring_pressure_rate(p_as, V_as, V_as_dot, T_as, enthalpy_in, kappa, R, A_as, alpha_as, T_w):
     """dp_as/dt from eq. 13 (eq. 4 when ``enthalpy_in`` = 0) [Pa/s].
 
@@ -50,7 +50,7 @@ def air_spring_pressure_rate(p_as, V_as, V_as_dot, T_as, enthalpy_in, kappa, R, 
             - (kappa - 1.0) * A_as * alpha_as * (T_as - T_w)) / V_as
 
 
-@vectorize([_F(_F, _F, _F, _F, _F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def reservoir_pressure_rate(V_add, T_add, enthalpy_in, kappa, R, A_add, alpha_add, T_w):
     """dp_add/dt from eq. 15 [Pa/s]: ṗ V_add + (κ-1) A α (T - T_w) = -κ R ṁ T.
 
@@ -59,7 +59,7 @@ def reservoir_pressure_rate(V_add, T_add, enthalpy_in, kappa, R, A_add, alpha_ad
     return (-kappa * R * enthalpy_in - (kappa - 1.0) * A_add * alpha_add * (T_add - T_w)) / V_add
 
 
-@vectorize([_F(_F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def scaled_flow_squared(p_up, p_down, b, r_lam):
     """(p_up·φ(p_down/p_up))² [Pa²], see :func:`flow_function`, written without the ratio.
 
@@ -76,7 +76,7 @@ def scaled_flow_squared(p_up, p_down, b, r_lam):
     return (1.0 - x * x) * lam * lam
 
 
-@vectorize([_F(_F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def flow_function(r, b, r_lam):
     """ISO 6358 flow function φ(r) of the pressure ratio r = p_down/p_up (eqs. 17-20).
 
@@ -87,13 +87,13 @@ def flow_function(r, b, r_lam):
     return math.sqrt(scaled_flow_squared(1.0, r, b, r_lam))
 
 
-@vectorize([_F(_F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def upstream_temperature(p_as, p_add, T_as, T_add):
     """Temperature of the air that flows: that of the volume at the higher pressure [K]."""
     return T_add if p_add > p_as else T_as
 
 
-@vectorize([_F(_F, _F, _F, _F, _F, _F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def throttle_mass_flow(p_as, p_add, T_as, T_add, C, b, rho_norm, T_norm, r_lam):
     """Mass flow through the throttle into the air spring, eqs. 17-20 [kg/s].
 
@@ -110,7 +110,7 @@ def throttle_mass_flow(p_as, p_add, T_as, T_add, C, b, rho_norm, T_norm, r_lam):
     return sign * C * rho_norm * math.sqrt(T_norm / T_up * scaled_flow_squared(p_up, p_down, b, r_lam))
 
 
-@vectorize([_F(_F, _F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def damper_force(v, d1, d2, d3, delta_d):
     """Shock-absorber force, eq. 7 as printed [N], with u = v/δ_d the damper's own velocity.
 
@@ -121,7 +121,7 @@ def damper_force(v, d1, d2, d3, delta_d):
     return -(u * (d1 + u * (d2 + u * d3))) / delta_d
 
 
-@vectorize([_F(_F, _F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def friction_rate(v, F_ff, k_ff, beta, gamma):
     """Bouc-Wen friction, eq. 8 with the sign of the γ term corrected [N/s].
 
@@ -131,7 +131,7 @@ def friction_rate(v, F_ff, k_ff, beta, gamma):
     return -k_ff * v - gamma * abs(v) * F_ff + beta * v * abs(F_ff)
 
 
-@vectorize([_F(_F, _F, _F, _F, _F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def buffer_force(z, k_d1, k_d3, k_u1, k_u3, d_d, d_u):
     """End-stop buffer force F_b = F_bd + F_bu, eqs. 9-11 with restoring signs [N].
 
@@ -148,7 +148,7 @@ def buffer_force(z, k_d1, k_d3, k_u1, k_u3, d_d, d_u):
     return 0.0
 
 
-@vectorize([_F(_F, _F, _F)], cache=True, fastmath=_FASTMATH)
+@vectorize(cache=True, fastmath=_FASTMATH)
 def gravity_force(m, m_s, g):
     """Gravity on the suspended mass, eq. 12: F_g = -(m + m_s) g [N] (eq. 2's F_a)."""
     return -(m + m_s) * g

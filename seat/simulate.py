@@ -122,10 +122,13 @@ def _check_finite(out: np.ndarray, what: str) -> None:
                          "(state not finite); check the input's level and the parameters")
 
 
-def _frame(out: np.ndarray, fs: float) -> pd.DataFrame:
+def _frame(out: np.ndarray, fs: float, n_sub: int) -> pd.DataFrame:
+    """The outputs as a DataFrame; ``attrs`` carry the units and the integrator steps used."""
     t = pd.Index(np.arange(out.shape[0]) / fs, name="t")
     df = pd.DataFrame(out, index=t, columns=list(kernel.COLUMNS), copy=False)
     df.attrs["units"] = {c: UNITS[c] for c in df.columns}
+    df.attrs["substeps"] = n_sub
+    df.attrs["step_s"] = 1.0 / (fs * n_sub)
     return df
 
 
@@ -156,9 +159,10 @@ def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: floa
     if substeps is None:
         finer = _substeps_for_friction(P, float(np.max(np.abs(out[:, 1]))), fs, n_sub)
         if finer > n_sub:
-            kernel.run_shaker(P, a_s, float(fs), finer, y0, out)
+            n_sub = finer
+            kernel.run_shaker(P, a_s, float(fs), n_sub, y0, out)
     _check_finite(out, "platform_acc")
-    return _frame(out, fs)
+    return _frame(out, fs, n_sub)
 
 
 def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: float | None = None,
@@ -184,7 +188,7 @@ def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: floa
     out = np.empty((z_in.size, len(kernel.COLUMNS)))
     kernel.run_prescribed(P, z_in, np.ascontiguousarray(v_in), float(fs), n_sub, y0, out)
     _check_finite(out, "z")
-    df = _frame(out, fs)
+    df = _frame(out, fs, n_sub)
     df["F_total"] = df["F_as"] + df["F_d"] + df["F_ff"] + df["F_b"]
     df.attrs["units"]["F_total"] = UNITS["F_total"]
     return df

@@ -158,18 +158,25 @@ def test_modified_tends_to_conventional_as_throttle_closes():
 
 
 def test_default_step_is_converged():
-    """Halving the default 1 ms step changes the outputs by less than the stated tolerances."""
-    inputs = {"EM3": em3_like(40.0, FS, seed=11), "WNP": band_limited(40.0, FS, 1.0, 12.5, 2.0, seed=12)}
+    """Halving the default step changes the outputs by less than the stated tolerances.
+
+    Tolerances (docs/model.md): z 2 µm, seat acceleration 2e-4 of its r.m.s. (NRMSE), friction
+    0.5 N (1 % of its saturation force), air-spring pressure 10 Pa: each far below the virtual
+    rig's sensor noise (0.05 mm, 0.01 m/s², 1 N, 500 Pa).
+    """
+    inputs = {"EM3": em3_like(40.0, FS, seed=11), "WNP": band_limited(40.0, FS, 1.0, 12.5, 2.0, seed=12),
+              "slow": band_limited(40.0, FS, 1.0, 3.0, 0.8, seed=13)}
     for p in (CONV, MOD):
         for name, a in inputs.items():
             coarse = seat.simulate(p, a, FS, 100.0)
-            fine = seat.simulate(p, a, FS, 100.0, substeps=2 * default_substeps(FS))
+            fine = seat.simulate(p, a, FS, 100.0, substeps=2 * coarse.attrs["substeps"])
             where = f"{p.name} {name}"
-            assert np.max(np.abs(coarse["z"] - fine["z"])) < 1e-6, where  # 1 µm
+            assert np.max(np.abs(coarse["z"] - fine["z"])) < 2e-6, where
             nrmse = np.sqrt(np.mean((coarse["x_ddot"] - fine["x_ddot"]) ** 2)) / np.std(fine["x_ddot"])
-            assert nrmse < 1e-4, where
-            assert np.max(np.abs(coarse["F_ff"] - fine["F_ff"])) < 0.2, where  # N
-            assert np.max(np.abs(coarse["p_as"] - fine["p_as"])) < 5.0, where  # Pa
+            assert nrmse < 2e-4, where
+            assert np.max(np.abs(coarse["F_ff"] - fine["F_ff"])) < 0.5, where
+            assert np.max(np.abs(coarse["p_as"] - fine["p_as"])) < 10.0, where
+    assert seat.simulate(CONV, inputs["WNP"], FS).attrs["step_s"] == default_substeps(FS) / FS == 1e-3
 
 
 def test_fast_motion_refines_the_step():
@@ -177,6 +184,8 @@ def test_fast_motion_refines_the_step():
     a = band_limited(10.0, FS, 1.0, 3.0, 6.0, seed=2)
     auto = seat.simulate(CONV, a, FS, 100.0)
     assert 4000 * np.max(np.abs(auto["z_dot"])) * 1e-3 > 2.0
+    assert auto.attrs["substeps"] > 1
+    assert 4000 * np.max(np.abs(auto["z_dot"])) * auto.attrs["step_s"] <= 2.0
     fine = seat.simulate(CONV, a, FS, 100.0, substeps=8)
     assert np.max(np.abs(auto["z"] - fine["z"])) < 1e-5
 
