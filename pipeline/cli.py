@@ -31,9 +31,15 @@ def _cmd_params_show(args: argparse.Namespace) -> int:
     load = p.m if args.load is None else args.load
     k = seat.linear_stiffness(p, load)
     f = (k / (load + p.m_s)) ** 0.5 / (2 * 3.141592653589793)
+    s = seat.initial_state(p, load)
+    c_v = p.R / (p.kappa - 1)  # J/(kg K)
+    tau_as = s.m_as * c_v / (p.alpha_as * p.A_as) if p.alpha_as * p.A_as > 0 else float("inf")
     print(f"# derived at load {load:g} kg: static pressure {seat.static_pressure(p, load) / 1e5:.4f} bar"
           f" abs, adiabatic stiffness {k:.1f} N/m, natural frequency {f:.3f} Hz,"
           f" friction saturation {p.friction_saturation:.2f} N")
+    print(f"# air mass {s.m_as * 1e3:.3f} g, thermal time constant m c_v/(alpha A) {tau_as:.2f} s"
+          + (f"; reservoir {s.m_add * 1e3:.3f} g, {s.m_add * c_v / (p.alpha_add * p.A_add):.2f} s"
+             if p.reservoir and p.alpha_add * p.A_add > 0 else ""))
     return 0
 
 

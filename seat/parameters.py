@@ -184,13 +184,19 @@ def named_seats() -> tuple[str, ...]:
     return tuple(k for k in table if k != "model")
 
 
+def model_defaults() -> dict[str, float]:
+    """Model parameters the paper does not have (``[model]`` of seats.toml), SI."""
+    path = _data_file("seats.toml")
+    return _values_si(_read_toml(path)["model"], f"{path} [model]")
+
+
 def named(name: str) -> SeatParameters:
     """A shipped seat: ``conventional``, ``modified`` or ``section5_optimum``."""
     path = _data_file("seats.toml")
     table = _read_toml(path)
     if name == "model" or name not in table:
         raise ParameterError(f"unknown seat {name!r} (known: {', '.join(named_seats())})")
-    values = appendix_a() | _values_si(table["model"], f"{path} [model]")
+    values = appendix_a() | model_defaults()
     seat = table[name]
     values |= _values_si(seat.get("parameters", {}), f"{path} [{name}]")
     return _construct(values, reservoir=bool(seat["reservoir"]), name=name, origin=str(path))
@@ -220,14 +226,15 @@ def load(path: Path | str) -> SeatParameters:
     """Read a parameter file written by :func:`save` or by hand.
 
     ``[seat]`` gives ``name``, ``reservoir`` and optionally ``base`` (a named seat whose values
-    fill in what ``[parameters]`` leaves out).
+    fill in what ``[parameters]`` leaves out). Without a base, every parameter of the paper must
+    be given; those it does not have (r_lam) default to seats.toml's ``[model]``.
     """
     table = _read_toml(path)
     head = table.get("seat", {})
     unknown = set(table) - {"seat", "parameters"}
     if unknown:
         raise ParameterError(f"{path}: unknown section [{sorted(unknown)[0]}]")
-    values: dict[str, Any] = {}
+    values: dict[str, Any] = dict(model_defaults())
     if "base" in head:
         try:
             values = named(str(head["base"])).as_dict()

@@ -24,6 +24,7 @@ again with as many more substeps as that needs (shaker), or planned so from the 
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable
 
 import numpy as np
@@ -98,12 +99,12 @@ def _signal(values: object, name: str) -> np.ndarray:
 
 
 def _check_rate(fs: float, substeps: int | None) -> int:
-    if not (isinstance(fs, (int, float)) and math.isfinite(fs) and fs > 0):
+    if not (isinstance(fs, numbers.Real) and math.isfinite(fs) and fs > 0):
         raise InputError(f"fs: sample rate must be a positive number of Hz, got {fs!r}")
     n_sub = default_substeps(fs) if substeps is None else substeps
-    if not (isinstance(n_sub, int) and n_sub >= 1):
+    if not (isinstance(n_sub, numbers.Integral) and n_sub >= 1):
         raise InputError(f"substeps: must be a whole number >= 1, got {substeps!r}")
-    return n_sub
+    return int(n_sub)
 
 
 def _substeps_for_friction(P: np.ndarray, v_max: float, fs: float, n_sub: int) -> int:
@@ -133,6 +134,8 @@ def _frame(out: np.ndarray, fs: float, n_sub: int) -> pd.DataFrame:
 
 
 def _load(p: SeatParameters, load_mass: float | None) -> float:
+    if load_mass is not None and not isinstance(load_mass, numbers.Real):
+        raise ParameterError(f"parameter load_mass: must be a number of kg, got {load_mass!r}")
     mass = p.m if load_mass is None else float(load_mass)
     if not (math.isfinite(mass) and mass > 0):
         raise ParameterError(f"parameter load_mass: must be > 0 kg, got {load_mass!r}")

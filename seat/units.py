@@ -43,9 +43,9 @@ class UnitError(ValueError):
 
 def normalise(unit: str) -> str:
     """Spell a unit the one way the table uses (``·`` → space, ``²`` → ``^2``, ...)."""
-    text = unit.replace("·", " ").replace("²", "^2").replace("³", "^3").replace("⁻¹", "^-1")
-    text = text.replace("l/", "L/") if text.startswith("l/") else text
-    text = "L" if text == "l" else text
+    text = unit.replace("·", " ").replace("²", "^2").replace("³", "^3")
+    if text == "l" or text.startswith("l/"):  # litre, lower case
+        text = "L" + text[1:]
     return " ".join(text.split())
 
 

@@ -140,3 +140,11 @@ def test_every_numeric_parameter_has_a_unit():
     text = dumps(seat.modified())
     for name in NUMERIC:
         assert f"\n{name} = " in text
+
+
+def test_a_full_file_without_base_takes_r_lam_from_the_model_defaults(tmp_path):
+    text = "\n".join(line for line in dumps(seat.modified()).splitlines() if not line.startswith("r_lam"))
+    path = tmp_path / "full.toml"
+    path.write_text(text + "\n", encoding="utf-8")
+    p = seat.load(path)
+    assert p.r_lam == 0.999 and p == seat.modified()
