@@ -43,8 +43,8 @@ _INLINE = _JIT | {"inline": "always"}  # helpers: no call (and no array refcount
 # layout of the parameter vector built by seat.simulate.parameter_vector
 (A_EF, DELTA_AS, H0, A_AS, ALPHA_AS, D1, D2, D3, DELTA_D, K_FF, BETA, GAMMA, K_D1, K_D3, K_U1,
  K_U3, D_D, D_U, M_TOT, G, P0, KAPPA, R, T_W, V_ADD, A_ADD, ALPHA_ADD, C, B, RHO_NORM, T_NORM,
- R_LAM, RESERVOIR) = range(33)
-N_PARAMS = 33
+ R_LAM, RESERVOIR, INERTIA_RATIO) = range(34)
+N_PARAMS = 34
 
 # output columns, in order
 COLUMNS = ("z", "z_dot", "x_ddot", "F_as", "F_d", "F_ff", "F_b", "p_as", "p_add", "m_as", "m_add",
@@ -85,10 +85,14 @@ def _suspension_force(z, v, F, p_as, P):
 
 @njit(**_INLINE)
 def _shaker_rates(y, a_s, P):
-    """dy/dt on the shaker; ``a_s`` is the platform acceleration [m/s²] (eq. 2 in z)."""
+    """dy/dt on the shaker; ``a_s`` is the platform acceleration [m/s²] (eq. 2 in z).
+
+    INERTIA_RATIO = M/(M + m_sh) adds the shear mechanism's inertia m_sh moving with z (a
+    plant effect the paper's model neglects; 1 in the model): (M + m_sh) z̈ = ΣF - M g - M ẍ_s.
+    """
     z, v, F, p_as, p_add, m_as, m_add = y
     F_dot, p_as_dot, p_add_dot, mdot = _gas_rates(z, v, F, p_as, p_add, m_as, m_add, P)
-    acc = _suspension_force(z, v, F, p_as, P) / P[M_TOT] - P[G] - a_s
+    acc = P[INERTIA_RATIO] * (_suspension_force(z, v, F, p_as, P) / P[M_TOT] - P[G] - a_s)
     return (v, acc, F_dot, p_as_dot, p_add_dot, mdot, -mdot)
 
 
@@ -146,7 +150,8 @@ def run_shaker(params, a_s, fs, n_sub, y0, out):
     """Integrate the seat on the shaker driven by the platform acceleration ``a_s`` [m/s²] at fs.
 
     Writes one row of :data:`COLUMNS` per input sample into ``out`` (len(a_s) × 14); row k is the
-    state at t = k/fs. ``x_ddot`` is the seat's absolute acceleration ΣF/M - g.
+    state at t = k/fs. ``x_ddot`` is the seat's absolute acceleration z̈ + ẍ_s (ΣF/M - g without
+    shear inertia).
     """
     n = a_s.shape[0]
     P = to_fixed_tuple(params, N_PARAMS)  # a tuple of locals: loop-invariant, kept in registers
@@ -155,7 +160,7 @@ def run_shaker(params, a_s, fs, n_sub, y0, out):
     for k in range(n):
         a0 = a_s[k]
         k1 = _shaker_rates(y, a0, P)
-        # x_ddot = z_ddot + a_s = ΣF/M - g
+        # x_ddot = z_ddot + a_s
         _write_outputs(out, k, y, k1[1] + a0, k1[5], P)
         if k == n - 1:
             break

@@ -51,9 +51,13 @@ class InputError(ValueError):
     """An input signal or option the simulator cannot use; the message names it."""
 
 
-def parameter_vector(p: SeatParameters, load_mass: float,
-                     switch_off: Iterable[str] = ()) -> np.ndarray:
-    """The kernel's parameter vector; ``switch_off`` removes components by name (see SWITCHES)."""
+def parameter_vector(p: SeatParameters, load_mass: float, switch_off: Iterable[str] = (),
+                     shear_inertia: float = 0.0) -> np.ndarray:
+    """The kernel's parameter vector; ``switch_off`` removes components by name (see SWITCHES).
+
+    ``shear_inertia`` [kg] is the shear mechanism's effective mass moving with z, which the
+    paper's model neglects (0 there); the virtual rig's plant sets it.
+    """
     off = set(switch_off)
     unknown = off - set(SWITCHES)
     if unknown:
@@ -72,6 +76,9 @@ def parameter_vector(p: SeatParameters, load_mass: float,
     P[kernel.C], P[kernel.B], P[kernel.RHO_NORM] = p.C, p.b, p.rho_norm
     P[kernel.T_NORM], P[kernel.R_LAM] = p.T_norm, p.r_lam
     P[kernel.RESERVOIR] = 1.0 if p.reservoir else 0.0
+    if not (isinstance(shear_inertia, numbers.Real) and math.isfinite(shear_inertia) and shear_inertia >= 0):
+        raise InputError(f"shear_inertia: must be a mass >= 0 kg, got {shear_inertia!r}")
+    P[kernel.INERTIA_RATIO] = P[kernel.M_TOT] / (P[kernel.M_TOT] + shear_inertia)
     if "friction" in off:
         P[kernel.K_FF] = 0.0
     if "damper" in off:
@@ -144,17 +151,18 @@ def _load(p: SeatParameters, load_mass: float | None) -> float:
 
 def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: float | None = None,
              *, z_initial: float | None = None, substeps: int | None = None,
-             switch_off: Iterable[str] = ()) -> pd.DataFrame:
+             switch_off: Iterable[str] = (), shear_inertia: float = 0.0) -> pd.DataFrame:
     """The seat on the shaker, driven by the platform acceleration [m/s²] sampled at ``fs`` [Hz].
 
     The seat starts at rest, levelled at ride height for ``load_mass`` [kg] (default ``p.m``);
     ``z_initial`` [m] starts it elsewhere with the same air mass (isothermal). Only the platform
     acceleration enters the equation of motion (eq. 2 in the relative coordinate).
+    ``shear_inertia`` [kg] adds the mechanism's inertia the model neglects (virtual rig only).
     """
     a_s = _signal(platform_acc, "platform_acc")
     n_sub = _check_rate(fs, substeps)
     mass = _load(p, load_mass)
-    P = parameter_vector(p, mass, switch_off)
+    P = parameter_vector(p, mass, switch_off, shear_inertia)
     s = initial_state(p, mass, z_initial)
     y0 = np.array([s.z, s.z_dot, s.F_ff, s.p_as, s.p_add, s.m_as, s.m_add])
     out = np.empty((a_s.size, len(kernel.COLUMNS)))

@@ -250,3 +250,19 @@ def test_bad_input_refused_in_one_line(call, message):
         call()
     assert message in str(info.value)
     assert "\n" not in str(info.value)
+
+
+def test_shear_inertia_lowers_the_frequency_as_an_added_mass():
+    # (M + m_sh) z̈ = ΣF - M g - M ẍ_s: at rest the same ride height, in free decay √(k/(M + m_sh))
+    k = seat.linear_stiffness(CONV, 100.0)
+    off = ["friction", "damper", "heat_transfer"]
+    out = seat.simulate(CONV, np.zeros(int(12 * FS)), FS, 100.0, z_initial=0.1345, switch_off=off,
+                        shear_inertia=5.0)
+    x = out["z"].to_numpy() - out["z"].mean()
+    up = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    f = (len(up) - 1) / ((up[-1] - up[0]) / FS)
+    assert f == pytest.approx(math.sqrt(k / (M + 5.0)) / (2 * math.pi), abs=0.003)
+    still = seat.simulate(CONV, np.zeros(1000), FS, 100.0, shear_inertia=5.0)
+    assert np.ptp(still["z"]) < 1e-12
+    with pytest.raises(seat.InputError, match="shear_inertia"):
+        seat.simulate(CONV, np.zeros(10), FS, shear_inertia=-1.0)

@@ -1,0 +1,100 @@
+"""The recording format: one test run per MCAP file (specified in docs/recordings.md).
+
+- Each signal is an MCAP channel on topic ``/rig/<name>``, message encoding ``protobuf``, with
+  channel metadata ``unit`` (and optionally ``description``).
+- Its samples travel in ``seatrig.SampleBlock`` messages: ``t0`` [s], ``dt`` [s] and a packed
+  ``repeated double samples``; ``BLOCK`` samples a message. The schema is stored in the file as
+  a serialized ``FileDescriptorSet``, so any MCAP + protobuf reader can decode it.
+- One metadata record ``seatrig.test`` describes the run (:class:`TestMeta`).
+- Rig configuration and sensor calibration travel as attachments.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cache
+
+from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+FORMAT_VERSION = "1"
+SUPPORTED_MAJOR = "1"
+PROFILE = "seatrig"
+SCHEMA_NAME = "seatrig.SampleBlock"
+METADATA_NAME = "seatrig.test"
+TOPIC_PREFIX = "/rig/"
+BLOCK = 1000  # samples per message
+
+_RESERVED = ("format_version", "test_kind", "seat", "load_mass_kg", "excitation", "sample_rate_hz",
+             "run", "notes")
+
+
+class RecordingError(ValueError):
+    """A recording that cannot be read or written; the message names the file."""
+
+
+@dataclass(frozen=True)
+class TestMeta:
+    """What a recording is: the ``seatrig.test`` metadata record."""
+
+    test_kind: str  # a name from recordings.catalogue
+    seat: str  # the seat tested (a name or a laboratory's identifier)
+    load_mass: float  # kg on the seat (0 where the test has none)
+    sample_rate: float  # Hz
+    run: int = 1  # run number within its condition
+    excitation: str = ""  # excitation signal (shaker runs), e.g. "EM3"
+    notes: str = ""  # free-text rig notes
+    format_version: str = FORMAT_VERSION
+    extra: dict[str, str] = field(default_factory=dict)  # protocol figures, e.g. amplitude_m
+
+    def to_record(self) -> dict[str, str]:
+        """The MCAP metadata map (strings only)."""
+        bad = sorted(set(self.extra) & set(_RESERVED))
+        if bad:
+            raise RecordingError(f"metadata: extra key {bad[0]!r} is reserved")
+        return {"format_version": self.format_version, "test_kind": self.test_kind, "seat": self.seat,
+                "load_mass_kg": repr(float(self.load_mass)), "excitation": self.excitation,
+                "sample_rate_hz": repr(float(self.sample_rate)), "run": str(int(self.run)),
+                "notes": self.notes, **{k: str(v) for k, v in self.extra.items()}}
+
+    @classmethod
+    def from_record(cls, record: dict[str, str], origin: str) -> TestMeta:
+        """Parse the metadata map; ``origin`` names the file in errors."""
+        missing = [k for k in _RESERVED if k not in record]
+        if missing:
+            raise RecordingError(f"{origin}: metadata {METADATA_NAME!r} lacks {missing[0]!r}")
+        version = record["format_version"]
+        if version.split(".")[0] != SUPPORTED_MAJOR:
+            raise RecordingError(f"{origin}: format version {version!r} is not supported "
+                                 f"(this reader reads version {SUPPORTED_MAJOR}.x)")
+        try:
+            load, fs, run = float(record["load_mass_kg"]), float(record["sample_rate_hz"]), int(record["run"])
+        except ValueError as exc:
+            raise RecordingError(f"{origin}: metadata value not a number ({exc})") from None
+        extra = {k: v for k, v in record.items() if k not in _RESERVED}
+        return cls(test_kind=record["test_kind"], seat=record["seat"], load_mass=load, sample_rate=fs,
+                   run=run, excitation=record["excitation"], notes=record["notes"],
+                   format_version=version, extra=extra)
+
+
+def schema_bytes() -> bytes:
+    """The ``FileDescriptorSet`` of ``seatrig.SampleBlock``, as stored in every file."""
+    proto = descriptor_pb2.FileDescriptorProto(name="seatrig/sample_block.proto", package="seatrig",
+                                               syntax="proto3")
+    msg = proto.message_type.add(name="SampleBlock")
+    double = descriptor_pb2.FieldDescriptorProto.TYPE_DOUBLE
+    single = descriptor_pb2.FieldDescriptorProto.LABEL_OPTIONAL
+    repeated = descriptor_pb2.FieldDescriptorProto.LABEL_REPEATED
+    msg.field.add(name="t0", number=1, type=double, label=single)
+    msg.field.add(name="dt", number=2, type=double, label=single)
+    msg.field.add(name="samples", number=3, type=double, label=repeated)  # packed in proto3
+    return descriptor_pb2.FileDescriptorSet(file=[proto]).SerializeToString()
+
+
+@cache
+def message_class(schema: bytes, name: str = SCHEMA_NAME) -> type:
+    """A protobuf message class built from a serialized FileDescriptorSet (no generated code)."""
+    fds = descriptor_pb2.FileDescriptorSet.FromString(schema)
+    pool = descriptor_pool.DescriptorPool()
+    for proto in fds.file:
+        pool.Add(proto)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(name))
