@@ -1,0 +1,132 @@
+"""The test catalogue: every rig test of the paper, its protocol and the channels it must carry.
+
+In the characterisation tests the rig holds the seat's (or the component's) upper part on a load
+cell and moves the lower part (DESIGN.md, simulation modes); on the shaker the platform moves
+and the seat carries its load. Channel units are SI; a recording whose channel has another unit,
+or lacks a required channel, is refused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from recordings.format import RecordingError
+
+
+@dataclass(frozen=True)
+class Channel:
+    """A signal the rig records."""
+
+    name: str
+    unit: str
+    text: str
+
+
+CHANNELS: dict[str, Channel] = {c.name: c for c in (
+    Channel("z", "m", "suspension relative displacement x - x_s, the paper's coordinate (free travel "
+            "d_d < z < d_u)"),
+    Channel("F", "N", "load-cell force on the held upper part, positive pushing it up"),
+    Channel("p_as", "Pa", "air-spring pressure, absolute"),
+    Channel("p_add", "Pa", "reservoir pressure, absolute"),
+    Channel("mdot", "kg/s", "throttle mass flow, positive into the air spring"),
+    Channel("h_as", "m", "air-spring height (its own coordinate; V_as = A_ef h_as)"),
+    Channel("s_d", "m", "damper stroke (its own coordinate)"),
+    Channel("v_d", "m/s", "damper velocity (its own coordinate)"),
+    Channel("F_d", "N", "damper force on its upper eye, positive pushing it up"),
+    Channel("a_platform", "m/s^2", "platform (cabin floor) vertical acceleration"),
+    Channel("x_platform", "m", "platform vertical displacement"),
+    Channel("a_seat", "m/s^2", "seat (suspended mass) vertical acceleration"),
+)}
+
+
+@dataclass(frozen=True)
+class TestKind:
+    """One kind of rig test: what the rig does, and what it records."""
+
+    name: str
+    title: str
+    paper: str  # where the paper describes it
+    protocol: str
+    required: tuple[str, ...]
+    figures: dict[str, float] = field(default_factory=dict)  # the protocol's numbers, SI
+
+
+KINDS: dict[str, TestKind] = {k.name: k for k in (
+    TestKind("geometry", "Shear-mechanism geometry", "§3.4 (reduction ratios)",
+             "Slow triangle stroke of the suspension over its free travel; the air-spring height and "
+             "the damper stroke are measured against the suspension displacement; delta_as and delta_d "
+             "are the ratios of the motions.",
+             ("z", "h_as", "s_d"), {"frequency_hz": 0.01, "amplitude_m": 0.06, "cycles": 1}),
+    TestKind("air_spring", "Air spring alone, slow triangle", "§3.4, Fig. 3",
+             "The air spring alone, closed, its upper part on the load cell, reciprocated by a triangle "
+             "of 1 mHz and +/-30 mm about its ride-height position; force, pressure and height. Nearly "
+             "isothermal: it carries A_ef (eq. 3) and the volume law (eqs. 4-6), not the heat transfer.",
+             ("F", "p_as", "h_as"), {"frequency_hz": 1e-3, "amplitude_m": 0.030, "cycles": 1}),
+    TestKind("air_spring_relaxation", "Air spring alone, quick compression and hold", "§3.4 (eq. 4)",
+             "The air spring alone, closed, compressed quickly (stroke and time in the figures) and held "
+             "still for a minute; the pressure relaxes with the thermal time constant, which carries the "
+             "heat-transfer coefficient alpha_as.",
+             ("F", "p_as", "h_as"), {"stroke_m": 0.020, "ramp_s": 0.2, "hold_s": 60.0}),
+    TestKind("damper", "Shock absorber alone, sine", "§3.4, Fig. 4",
+             "The damper alone, moved sinusoidally at 1.67 Hz, +/-12.5 mm as the paper does, and a second "
+             "run at +/-25 mm so that the fitted polynomial covers the shaker runs' velocities; force, "
+             "velocity and stroke in the damper's own coordinate.",
+             ("F_d", "v_d", "s_d"), {"frequency_hz": 1.67, "amplitude_m": 0.0125, "cycles": 10}),
+    TestKind("friction", "Suspension friction, small triangle", "§3.4, Fig. 5",
+             "The whole suspension, air spring at the working pressure of the stated load and damper "
+             "fitted, moved by a triangle of +/-2 mm with rounded reversals, at 1 Hz and at a slower "
+             "rate; force, displacement and pressure.",
+             ("F", "z", "p_as"), {"frequency_hz": 1.0, "amplitude_m": 0.002, "cycles": 6,
+                                  "rounding_s": 0.02}),
+    TestKind("buffers", "End-stop buffers, slow triangle", "§3.4, Fig. 6",
+             "The whole suspension with the air spring pumped to the load's pressure and closed, moved by "
+             "a triangle of 2 mHz and +/-80 mm about ride height, as the paper does; a second run strokes "
+             "deeper, into each buffer up to a stated force limit. Force, displacement and pressure.",
+             ("F", "z", "p_as"), {"frequency_hz": 2e-3, "amplitude_m": 0.080, "cycles": 1}),
+    TestKind("throttle", "Throttle flow", "§4.4, Fig. 9c",
+             "Both pressures imposed: the air spring held at 8 bar absolute and the reservoir raised by "
+             "a regulator at 0.48 bar/min from atmospheric to the air-spring pressure; the mass flow is "
+             "measured (positive into the air spring).",
+             ("p_as", "p_add", "mdot"), {"p_as_pa": 8e5, "ramp_pa_per_s": 0.48e5 / 60}),
+    TestKind("shaker", "Shaker run", "§3.5, §5.3, Figs. 7, 15, 16",
+             "The loaded seat on the vibration platform driven by an excitation (WNP, EM3, EM6), 180 s "
+             "by default, three runs per condition (ISO 10326-1); platform acceleration and "
+             "displacement, seat acceleration, suspension relative displacement.",
+             ("a_platform", "x_platform", "a_seat", "z"), {"duration_s": 180.0}),
+    TestKind("damping", "ISO 10326-1 damping test", "ISO 10326-1 (referenced by ISO 7096)",
+             "The seat loaded with a 75 kg inert mass, driven by a sinusoidal sweep through the "
+             "suspension's resonance at constant platform displacement amplitude; the transmissibility "
+             "at resonance.",
+             ("a_platform", "x_platform", "a_seat", "z"),
+             {"load_kg": 75.0, "f_start_hz": 0.5, "f_end_hz": 3.0, "sweep_s": 120.0, "amplitude_m": 0.005}),
+)}
+
+
+def kind(name: str) -> TestKind:
+    """The catalogue entry ``name``; an unknown name is a one-line error."""
+    if name not in KINDS:
+        raise RecordingError(f"unknown test kind {name!r} (known: {', '.join(KINDS)})")
+    return KINDS[name]
+
+
+def channel_problems(test_kind: str, units: dict[str, str]) -> list[str]:
+    """What is wrong with a recording's channels for its test kind (empty when nothing)."""
+    if test_kind not in KINDS:
+        return [f"unknown test kind {test_kind!r}"]
+    problems = []
+    for name in KINDS[test_kind].required:
+        if name not in units:
+            problems.append(f"channel {name!r} required by a {test_kind} test is missing")
+        elif units[name] != CHANNELS[name].unit:
+            problems.append(f"channel {name!r} has unit {units[name]!r}, expected {CHANNELS[name].unit!r}")
+    for name, unit in units.items():
+        if name in CHANNELS and name not in KINDS[test_kind].required and unit != CHANNELS[name].unit:
+            problems.append(f"channel {name!r} has unit {unit!r}, expected {CHANNELS[name].unit!r}")
+    return problems
+
+
+def require(test_kind: str, units: dict[str, str], origin: str) -> None:
+    """Refuse a recording that lacks a required channel or carries a wrong unit (first problem)."""
+    problems = channel_problems(test_kind, units)
+    if problems:
+        raise RecordingError(f"{origin}: {problems[0]}")

@@ -1,0 +1,195 @@
+"""Platform excitations: the ISO 7096 input classes EM1-EM9, the paper's WNP, and their checks.
+
+Target PSDs follow ``../shared/standards.md`` §3 (as implemented by the ISVR HVLab toolbox):
+G(f) = A·|Π HP_i(s)·Π LP_j(s)|² [(m/s²)²/Hz], Butterworth sections. Signals are synthesised from a
+seed by random-phase synthesis in the frequency domain (each FFT bin has the amplitude of the
+target and a random phase), rescaled to the class's r.m.s. target in its band, and tapered 0.5 s
+at both ends, as HVLab does.
+
+WNP ("white, band limited noise 1-12.5 Hz"): the paper gives neither its level nor whether it is
+flat in acceleration or displacement. Assumed here: flat in acceleration between 4th-order
+Butterworth edges at 1 and 12.5 Hz, r.m.s. :data:`WNP_RMS` over 0.89-17.78 Hz (a level to be
+calibrated against the paper's Table 1 travel in the validation stage).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal as sps
+
+from recordings.format import RecordingError
+
+# Butterworth sections: quality factors of the 2nd-order stages of each order
+_BUTTER_Q = {2: (0.7071,), 4: (0.541, 1.306), 8: (0.510, 0.601, 0.900, 2.563)}
+TAPER_S = 0.5
+WNP_RMS = 2.0  # m/s², an assumption (module docstring)
+
+
+@dataclass(frozen=True)
+class InputClass:
+    """A target platform-acceleration spectrum."""
+
+    name: str
+    hp_order: int
+    hp_hz: float
+    lp_order: int
+    lp_hz: float
+    A: float  # (m/s²)²/Hz
+    rms: float  # m/s², the r.m.s. target over the band
+    band: tuple[float, float]  # Hz
+    peak: tuple[float, float] | None = None  # (G_max, f at it) as tabulated, for checking
+
+    def psd(self, f: np.ndarray) -> np.ndarray:
+        """Target one-sided PSD G(f) [(m/s²)²/Hz]."""
+        s = 2j * np.pi * np.asarray(f, dtype=float)
+        return self.A * np.abs(_sections(s, self.hp_order, self.hp_hz, "hp")
+                               * _sections(s, self.lp_order, self.lp_hz, "lp")) ** 2
+
+
+def _sections(s: np.ndarray, order: int, fc: float, kind: str) -> np.ndarray:
+    wn = 2 * np.pi * fc
+    h = np.ones_like(s)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if order == 1:
+            h = h * (wn / (s + wn) if kind == "lp" else s / (s + wn))
+            return h
+        for q in _BUTTER_Q[order]:
+            den = s * s + wn * s / q + wn * wn
+            h = h * (wn * wn / den if kind == "lp" else s * s / den)
+    return h
+
+
+CLASSES: dict[str, InputClass] = {c.name: c for c in (
+    InputClass("EM1", 4, 1.5, 4, 2.5, 2.82, 1.71, (0.89, 11.22), (2.20, 1.94)),
+    InputClass("EM2", 4, 1.5, 4, 3.0, 2.72, 2.05, (0.89, 11.22), (2.40, 2.12)),
+    InputClass("EM3", 4, 1.5, 4, 3.0, 1.93, 1.73, (0.89, 11.22), (1.71, 2.12)),
+    InputClass("EM4", 4, 1.5, 4, 3.0, 0.60, 0.96, (0.89, 11.22), (0.53, 2.12)),
+    InputClass("EM5", 4, 1.5, 1, 3.5, 1.11, 1.94, (0.89, 17.78), (0.76, 2.09)),
+    InputClass("EM6", 2, 6.5, 2, 9.0, 0.79, 1.65, (0.89, 17.78), (0.341, 7.65)),
+    # EM7: the table gives 2.36 m/s² while its PSD integrates to 2.26; the band is not stated
+    InputClass("EM7", 8, 3.0, 8, 3.5, 9.25, 2.36, (0.89, 17.78), (5.54, 3.24)),
+    InputClass("EM8", 4, 3.0, 2, 3.0, 1.45, 1.05, (0.89, 17.78), (0.40, 3.33)),
+    InputClass("EM9", 4, 3.5, 2, 4.0, 2.10, 1.63, (0.89, 17.78), (0.78, 4.01)),
+    InputClass("WNP", 4, 1.0, 4, 12.5, 1.0, WNP_RMS, (0.89, 17.78)),
+)}
+
+
+def _level_for_rms(c: InputClass) -> InputClass:
+    """The same shape with A set so that the PSD integrates to the r.m.s. target over the band."""
+    f = np.linspace(c.band[0], c.band[1], 20001)
+    unit = InputClass(c.name, c.hp_order, c.hp_hz, c.lp_order, c.lp_hz, 1.0, c.rms, c.band)
+    return InputClass(c.name, c.hp_order, c.hp_hz, c.lp_order, c.lp_hz,
+                      c.rms**2 / float(np.trapezoid(unit.psd(f), f)), c.rms, c.band)
+
+
+CLASSES["WNP"] = _level_for_rms(CLASSES["WNP"])
+
+
+def input_class(name: str) -> InputClass:
+    """The class ``name`` (EM1-EM9 or WNP)."""
+    if name not in CLASSES:
+        raise RecordingError(f"unknown excitation {name!r} (known: {', '.join(CLASSES)})")
+    return CLASSES[name]
+
+
+def band_rms(x: np.ndarray, fs: float, band: tuple[float, float]) -> float:
+    """r.m.s. of x within ``band`` [Hz], from its FFT."""
+    X = np.fft.rfft(x)
+    f = np.fft.rfftfreq(x.size, 1 / fs)
+    w = np.where((f >= band[0]) & (f <= band[1]), 2.0, 0.0)
+    w[0] = 0.0
+    if x.size % 2 == 0:
+        w[-1] = min(w[-1], 1.0)
+    return float(np.sqrt(np.sum(w * np.abs(X) ** 2)) / x.size)
+
+
+def synthesise(cls: InputClass | str, duration: float, fs: float, seed: int) -> np.ndarray:
+    """Platform acceleration [m/s²] with the class's target PSD, from ``seed``.
+
+    Random-phase synthesis: bin k has amplitude √(G(f_k)·Δf/2)·N and a uniform random phase;
+    then the r.m.s. in the band is set to the target and 0.5 s cosine tapers close both ends.
+    """
+    c = input_class(cls) if isinstance(cls, str) else cls
+    n = round(duration * fs)
+    if n < 4 * round(TAPER_S * fs):
+        raise RecordingError(f"duration: {duration!r} s is too short for an excitation at {fs!r} Hz")
+    rng = np.random.default_rng(seed)
+    f = np.fft.rfftfreq(n, 1 / fs)
+    amplitude = np.sqrt(c.psd(f) * (fs / n) / 2) * n
+    amplitude[0] = 0.0
+    X = amplitude * np.exp(2j * np.pi * rng.random(f.size))
+    a = np.fft.irfft(X, n)
+    a *= c.rms / band_rms(a, fs, c.band)
+    m = round(TAPER_S * fs)
+    ramp = 0.5 * (1 - np.cos(np.pi * np.arange(m) / m))
+    a[:m] *= ramp
+    a[-m:] *= ramp[::-1]
+    return a
+
+
+def displacement(acc: np.ndarray, fs: float, f_high_pass: float = 0.3) -> np.ndarray:
+    """Platform displacement [m] from its acceleration, integrated twice in the frequency domain.
+
+    Content below ``f_high_pass`` [Hz] (none in the classes' bands) is dropped, so that the
+    shaker does not drift; the result starts at 0.
+    """
+    X = np.fft.rfft(acc)
+    f = np.fft.rfftfreq(acc.size, 1 / fs)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        D = np.where(f >= f_high_pass, -X / (2 * np.pi * f) ** 2, 0.0)
+    x = np.fft.irfft(D, acc.size)
+    return x - x[0]
+
+
+@dataclass(frozen=True)
+class Conformance:
+    """The outcome of :func:`conformance`."""
+
+    ok: bool
+    rms: float  # m/s² in the band
+    rms_error: float  # relative to the target
+    worst_psd_deviation: float  # max |G_meas - G| / max(G) within the band
+    worst_at_hz: float
+    stroke: float  # peak-to-peak platform displacement [m]
+    problems: tuple[str, ...]
+
+
+PSD_RESOLUTION_HZ = 0.25  # Welch: Hann, 50 % overlap, segments of 1/resolution seconds
+PSD_TOLERANCE = 0.10  # of the target's peak value (HVLab)
+RMS_TOLERANCE = 0.05  # relative
+
+
+def conformance(acc: np.ndarray, fs: float, cls: InputClass | str, *, stroke_limit: float = 0.2,
+                resolution: float = PSD_RESOLUTION_HZ) -> Conformance:
+    """Check a platform acceleration against its class.
+
+    The Welch PSD (Hann, 50 % overlap, Δf = ``resolution``) must lie within ±10 % of the
+    target's peak value around the target over the band, the band r.m.s. within ±5 % of the
+    target, and the platform displacement within ``stroke_limit`` [m] peak to peak.
+    """
+    c = input_class(cls) if isinstance(cls, str) else cls
+    nper = round(fs / resolution)
+    if acc.size < 2 * nper:
+        raise RecordingError(f"conformance: {acc.size / fs:.1f} s is too short for a {resolution} Hz PSD")
+    f, G = sps.welch(acc, fs=fs, window="hann", nperseg=nper, noverlap=nper // 2, detrend=False)
+    in_band = (f >= c.band[0]) & (f <= c.band[1])
+    target = c.psd(f)
+    g_peak = float(np.max(c.psd(np.linspace(c.band[0], c.band[1], 4000))))
+    dev = np.abs(G - target)[in_band] / g_peak
+    worst = int(np.argmax(dev))
+    rms = band_rms(acc, fs, c.band)
+    stroke = float(np.ptp(displacement(acc, fs)))
+    problems = []
+    if dev[worst] > PSD_TOLERANCE:
+        problems.append(f"PSD off its target by {dev[worst]:.0%} of the peak at {f[in_band][worst]:.2f} Hz "
+                        f"(limit {PSD_TOLERANCE:.0%})")
+    if abs(rms / c.rms - 1) > RMS_TOLERANCE:
+        problems.append(f"r.m.s. {rms:.3f} m/s² in {c.band[0]}-{c.band[1]} Hz, target {c.rms} "
+                        f"(limit ±{RMS_TOLERANCE:.0%})")
+    if stroke > stroke_limit:
+        problems.append(f"platform stroke {stroke * 1e3:.0f} mm peak to peak exceeds "
+                        f"{stroke_limit * 1e3:.0f} mm")
+    return Conformance(not problems, rms, rms / c.rms - 1, float(dev[worst]), float(f[in_band][worst]),
+                       stroke, tuple(problems))
