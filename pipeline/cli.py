@@ -12,7 +12,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import seat
+from recordings import RecordingError
 from seat.parameters import UNITS, dumps
+
+DEFAULT_RECORDINGS = Path("data/recordings")
 
 
 def _parameters(source: str) -> seat.SeatParameters:
@@ -57,6 +60,58 @@ def _cmd_params_units(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_check(args: argparse.Namespace) -> int:
+    from recordings import read
+    from recordings.check import check
+
+    status = 0
+    for path in args.files:
+        try:
+            report = check(read(path, strict=False), path)
+        except RecordingError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            status = 2
+            continue
+        print("\n".join(report.lines()))
+        if report.problems and status == 0:
+            status = 1
+    return status
+
+
+def _cmd_recordings(args: argparse.Namespace) -> int:
+    from recordings.virtual_rig import RigConfig, Truth, record_all
+
+    truth = Truth.from_modified(seat.load(args.truth) if args.truth else seat.modified())
+    config = RigConfig.ideal(seed=args.seed) if args.ideal else RigConfig(seed=args.seed)
+    if args.shaker_seconds is not None:
+        from dataclasses import replace
+
+        config = replace(config, shaker_duration=args.shaker_seconds)
+    written = list(record_all(args.out, truth, config, overwrite=args.overwrite,
+                              progress=sys.stderr.isatty()))
+    if written:
+        print(f"{args.out}: {len(written)} recordings written (seed {args.seed}"
+              f"{', ideal plant' if args.ideal else ''})")
+    else:
+        print(f"{args.out}: up to date")
+    return 0
+
+
+def _cmd_import_csv(args: argparse.Namespace) -> int:
+    from recordings.csv_import import ColumnMap, CsvLayout, import_csv
+
+    layout = CsvLayout(time_column=args.time, time_unit=args.time_unit, delimiter=args.delimiter,
+                       decimal=args.decimal, uniform_tolerance=args.tolerance, p0=args.p0,
+                       invert=tuple(args.invert))
+    out = Path(args.out) if args.out else Path(args.file).with_suffix(".mcap")
+    path = import_csv(args.file, out, args.test, [ColumnMap.parse(c) for c in args.column],
+                      {"seat": args.seat, "load_mass": args.load, "run": args.run,
+                       "excitation": args.excitation, "notes": args.notes},
+                      layout, overwrite=args.overwrite)
+    print(f"{path}: written")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -71,6 +126,41 @@ def build_parser() -> argparse.ArgumentParser:
     check.set_defaults(func=_cmd_params_check)
     units = psub.add_parser("units", help="list every parameter with its SI unit")
     units.set_defaults(func=_cmd_params_units)
+
+    check = sub.add_parser("check", help="describe recordings and list every problem found")
+    check.add_argument("files", nargs="+")
+    check.set_defaults(func=_cmd_check)
+
+    rec = sub.add_parser("recordings", help="record every test of the paper on the virtual rig")
+    rec.add_argument("--out", type=Path, default=DEFAULT_RECORDINGS)
+    rec.add_argument("--seed", type=int, default=1)
+    rec.add_argument("--truth", help="parameter file of the plant's (modified) seat; default Appendix A")
+    rec.add_argument("--ideal", action="store_true", help="no sensor effects, no shear inertia")
+    rec.add_argument("--shaker-seconds", type=float, default=None, help="duration of each shaker run")
+    rec.add_argument("--overwrite", action="store_true")
+    rec.set_defaults(func=_cmd_recordings)
+
+    imp = sub.add_parser("import-csv", help="import a rig's CSV export as a checked recording")
+    imp.add_argument("file")
+    imp.add_argument("--test", required=True, help="test kind (see docs/recordings.md)")
+    imp.add_argument("--column", action="append", default=[], metavar="SOURCE=CHANNEL[:UNIT]",
+                     help="map a CSV column to a channel, e.g. 'Disp [mm]=z:mm' (repeat)")
+    imp.add_argument("--time", default="t", help="name of the time column (default t)")
+    imp.add_argument("--time-unit", default="s", help="s or ms")
+    imp.add_argument("--invert", action="append", default=[], metavar="CHANNEL",
+                     help="reverse a channel's polarity (repeat)")
+    imp.add_argument("--delimiter", default=None, help="field separator (default: sniffed)")
+    imp.add_argument("--decimal", default=".", help="decimal mark (default .)")
+    imp.add_argument("--tolerance", type=float, default=0.01, help="allowed time-step jitter, relative")
+    imp.add_argument("--p0", type=float, default=1e5, help="atmospheric pressure for gauge units [Pa]")
+    imp.add_argument("--seat", default="unknown")
+    imp.add_argument("--load", type=float, default=0.0, help="load mass [kg]")
+    imp.add_argument("--run", type=int, default=1)
+    imp.add_argument("--excitation", default="")
+    imp.add_argument("--notes", default="")
+    imp.add_argument("--out", help="output .mcap (default: the CSV's name with .mcap)")
+    imp.add_argument("--overwrite", action="store_true")
+    imp.set_defaults(func=_cmd_import_csv)
     return parser
 
 
@@ -78,6 +168,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (seat.ParameterError, seat.InputError) as exc:
+    except (seat.ParameterError, seat.InputError, RecordingError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -1,1 +1,7 @@
-"""Rig recordings: MCAP format, CSV import, test catalogue, excitations, virtual rig (issue 3)."""
+"""Rig recordings: the MCAP format (read, write, check), CSV import, the test catalogue,
+ISO 7096 excitations, and the virtual rig that records every test of the paper."""
+
+from recordings.format import FORMAT_VERSION, RecordingError, TestMeta
+from recordings.io import Recording, read, write
+
+__all__ = ["FORMAT_VERSION", "Recording", "RecordingError", "TestMeta", "read", "write"]

@@ -94,11 +94,12 @@ KINDS: dict[str, TestKind] = {k.name: k for k in (
              "displacement, seat acceleration, suspension relative displacement.",
              ("a_platform", "x_platform", "a_seat", "z"), {"duration_s": 180.0}),
     TestKind("damping", "ISO 10326-1 damping test", "ISO 10326-1 (referenced by ISO 7096)",
-             "The seat loaded with a 75 kg inert mass, driven by a sinusoidal sweep through the "
-             "suspension's resonance at constant platform displacement amplitude; the transmissibility "
-             "at resonance.",
+             "The seat loaded with a 75 kg inert mass, driven by a logarithmic sinusoidal sweep through "
+             "the suspension's resonance at constant platform displacement amplitude; the "
+             "transmissibility at resonance. The amplitude (+/-10 mm) and sweep are this project's "
+             "choice, not figures confirmed from the standard's text.",
              ("a_platform", "x_platform", "a_seat", "z"),
-             {"load_kg": 75.0, "f_start_hz": 0.5, "f_end_hz": 3.0, "sweep_s": 120.0, "amplitude_m": 0.005}),
+             {"load_kg": 75.0, "f_start_hz": 0.5, "f_end_hz": 3.0, "sweep_s": 120.0, "amplitude_m": 0.010}),
 )}
 
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal as sps
 
 from recordings.format import RecordingError
 
@@ -156,26 +155,45 @@ class Conformance:
     problems: tuple[str, ...]
 
 
-PSD_RESOLUTION_HZ = 0.25  # Welch: Hann, 50 % overlap, segments of 1/resolution seconds
+PSD_RESOLUTION_HZ = 0.25  # the full record's periodogram averaged over bands this wide
 PSD_TOLERANCE = 0.10  # of the target's peak value (HVLab)
 RMS_TOLERANCE = 0.05  # relative
+
+
+def band_averaged_psd(x: np.ndarray, fs: float, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided PSD [unit²/Hz]: the whole record's periodogram averaged over ``resolution`` bands.
+
+    The periodogram of the whole record resolves 1/T; averaging adjacent bins (Daniell) gives
+    the stated resolution. For a random-phase synthesised signal it reproduces the target exactly
+    (no segmenting), where a Welch estimate of the same resolution scatters by ~10 % per bin.
+    """
+    n = x.size
+    P = np.abs(np.fft.rfft(x)) ** 2 * (2.0 / (fs * n))
+    P[0] /= 2
+    width = max(1, round(resolution * n / fs))
+    k = (P.size - 1) // width
+    bands = P[1:1 + k * width].reshape(k, width).mean(axis=1)
+    f = (np.arange(k) * width + 1 + (width - 1) / 2) * fs / n
+    return f, bands
 
 
 def conformance(acc: np.ndarray, fs: float, cls: InputClass | str, *, stroke_limit: float = 0.2,
                 resolution: float = PSD_RESOLUTION_HZ) -> Conformance:
     """Check a platform acceleration against its class.
 
-    The Welch PSD (Hann, 50 % overlap, Δf = ``resolution``) must lie within ±10 % of the
+    Its PSD (:func:`band_averaged_psd`, Δf = ``resolution``) must lie within ±10 % of the
     target's peak value around the target over the band, the band r.m.s. within ±5 % of the
     target, and the platform displacement within ``stroke_limit`` [m] peak to peak.
     """
     c = input_class(cls) if isinstance(cls, str) else cls
-    nper = round(fs / resolution)
-    if acc.size < 2 * nper:
-        raise RecordingError(f"conformance: {acc.size / fs:.1f} s is too short for a {resolution} Hz PSD")
-    f, G = sps.welch(acc, fs=fs, window="hann", nperseg=nper, noverlap=nper // 2, detrend=False)
+    if acc.size / fs < 20 / resolution:
+        raise RecordingError(f"conformance: {acc.size / fs:.1f} s is too short for a {resolution} Hz PSD "
+                             f"check (at least {20 / resolution:.0f} s)")
+    f, G = band_averaged_psd(acc, fs, resolution)
     in_band = (f >= c.band[0]) & (f <= c.band[1])
-    target = c.psd(f)
+    width = max(1, round(resolution * acc.size / fs))
+    bins = np.arange(1, 1 + f.size * width) * fs / acc.size
+    target = c.psd(bins).reshape(f.size, width).mean(axis=1)  # averaged over the same bins
     g_peak = float(np.max(c.psd(np.linspace(c.band[0], c.band[1], 4000))))
     dev = np.abs(G - target)[in_band] / g_peak
     worst = int(np.argmax(dev))

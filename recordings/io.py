@@ -19,6 +19,7 @@ import pandas as pd
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
+from recordings import catalogue
 from recordings.format import (
     BLOCK,
     METADATA_NAME,
@@ -124,21 +125,28 @@ def _write_stream(stream, meta: TestMeta, data: pd.DataFrame, units: Mapping[str
     writer.finish()
 
 
-def read(path: Path | str) -> Recording:
-    """Read one recording; any damage or unknown version raises a one-line :class:`RecordingError`."""
+def read(path: Path | str, *, strict: bool = True) -> Recording:
+    """Read one recording; any damage or unknown version raises a one-line :class:`RecordingError`.
+
+    With ``strict`` (the default) a recording that lacks a channel its test kind requires, or
+    carries one in a wrong unit, is refused too (recordings.catalogue).
+    """
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"{path}: no such recording")
     if path.stat().st_size == 0:
         raise RecordingError(f"{path}: empty file")
     try:
-        return _read(path)
+        rec = _read(path)
     except RecordingError:
         raise
     except Exception as exc:  # the mcap, zstd and protobuf readers raise many kinds on damaged files
         text = " ".join(str(exc).split()) or type(exc).__name__
         why = f"{type(exc).__name__}: {text[:160]}"
         raise RecordingError(f"{path}: not a readable recording ({why})") from None
+    if strict:
+        catalogue.require(rec.meta.test_kind, rec.units, str(path))
+    return rec
 
 
 def _read(path: Path) -> Recording:

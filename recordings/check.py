@@ -1,0 +1,90 @@
+"""Check a recording: what it is, and every problem found in it."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+
+import numpy as np
+
+from recordings import catalogue, excitation
+from recordings.io import Recording
+
+
+@dataclass(frozen=True)
+class Report:
+    """What ``python -m pipeline check`` prints for one file."""
+
+    path: str
+    recording: Recording
+    problems: tuple[str, ...]
+
+    def lines(self) -> list[str]:
+        m = self.recording.meta
+        what = [f"seat {m.seat}", f"load {m.load_mass:g} kg"]
+        if m.excitation:
+            what.append(f"excitation {m.excitation}")
+        what.append(f"run {m.run}")
+        out = [self.path,
+               f"  test {m.test_kind} ({', '.join(what)}), {self.recording.duration:.1f} s at "
+               f"{m.sample_rate:g} Hz, format {m.format_version}",
+               "  channels: " + ", ".join(f"{c} [{u}]" for c, u in self.recording.units.items())]
+        if self.recording.attachments:
+            out.append("  attachments: " + ", ".join(self.recording.attachments))
+        if m.notes:
+            out.append(f"  notes: {m.notes}")
+        if self.problems:
+            out += [f"  problem: {p}" for p in self.problems]
+        else:
+            out.append("  problems: none")
+        return out
+
+
+def _ranges(rec: Recording) -> dict[str, tuple[float, float]]:
+    """Converter ranges from a ``calibration.toml`` attachment, where the rig supplies one."""
+    blob = rec.attachments.get("calibration.toml")
+    if not blob:
+        return {}
+    try:
+        table = tomllib.loads(blob.decode("utf-8"))
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return {}
+    return {k: (float(v["range"][0]), float(v["range"][1])) for k, v in table.items()
+            if isinstance(v, dict) and "range" in v}
+
+
+def problems(rec: Recording) -> list[str]:
+    """Every problem found in a readable recording."""
+    found = catalogue.channel_problems(rec.meta.test_kind, rec.units)
+    ranges = _ranges(rec)
+    for name in rec.data.columns:
+        x = rec.data[name].to_numpy()
+        bad = np.count_nonzero(~np.isfinite(x))
+        if bad:
+            found.append(f"channel {name!r}: {bad} samples not finite")
+            continue
+        if x.size > 1 and np.ptp(x) == 0:
+            found.append(f"channel {name!r} is constant ({x[0]!r}): sensor disconnected?")
+        if name in ranges:
+            lo, hi = ranges[name]
+            clipped = np.count_nonzero((x <= lo) | (x >= hi))
+            if clipped:
+                found.append(f"channel {name!r}: {clipped} samples at the converter's limits "
+                             f"[{lo:g}, {hi:g}] (clipped)")
+    m = rec.meta
+    if m.test_kind == "shaker" and "a_platform" in rec.data:
+        if m.excitation in excitation.CLASSES:
+            try:
+                c = excitation.conformance(rec.data["a_platform"].to_numpy(), m.sample_rate, m.excitation)
+                found += [f"excitation {m.excitation}: {p}" for p in c.problems]
+            except ValueError as exc:
+                found.append(f"excitation {m.excitation}: {exc}")
+        else:
+            found.append(f"excitation {m.excitation!r} is not a known class "
+                         f"({', '.join(excitation.CLASSES)}); its input was not checked")
+    return found
+
+
+def check(rec: Recording, path: str) -> Report:
+    """The report for one recording read from ``path``."""
+    return Report(path, rec, tuple(problems(rec)))

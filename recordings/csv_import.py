@@ -1,0 +1,183 @@
+"""CSV import for real rigs: a data-acquisition export becomes a checked recording.
+
+A column mapping names which CSV column holds which catalogue channel and in which unit
+(``"Disp [mm]=z:mm"``); units are converted once to SI, a channel's polarity can be inverted, and
+gauge pressures (``barg``, ``kPag``) become absolute by adding the stated atmospheric pressure.
+The time column must increase uniformly (within a tolerance); the result must carry every
+channel its test kind requires.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from recordings import catalogue
+from recordings.format import RecordingError, TestMeta
+from recordings.io import write
+
+G0 = 9.80665  # m/s², standard gravity, for accelerations in g
+
+# unit -> (SI unit, factor, offset added after scaling, in SI); "gauge" pressures add p0 later
+UNITS: dict[str, tuple[str, float, float]] = {
+    "m": ("m", 1.0, 0.0), "mm": ("m", 1e-3, 0.0), "cm": ("m", 1e-2, 0.0), "um": ("m", 1e-6, 0.0),
+    "m/s": ("m/s", 1.0, 0.0), "mm/s": ("m/s", 1e-3, 0.0),
+    "m/s^2": ("m/s^2", 1.0, 0.0), "mm/s^2": ("m/s^2", 1e-3, 0.0), "g": ("m/s^2", G0, 0.0),
+    "N": ("N", 1.0, 0.0), "kN": ("N", 1e3, 0.0), "daN": ("N", 10.0, 0.0),
+    "Pa": ("Pa", 1.0, 0.0), "kPa": ("Pa", 1e3, 0.0), "MPa": ("Pa", 1e6, 0.0), "bar": ("Pa", 1e5, 0.0),
+    "mbar": ("Pa", 1e2, 0.0), "barg": ("Pa", 1e5, math.nan), "kPag": ("Pa", 1e3, math.nan),
+    "kg/s": ("kg/s", 1.0, 0.0), "g/s": ("kg/s", 1e-3, 0.0), "g/min": ("kg/s", 1e-3 / 60, 0.0),
+}
+TIME_UNITS = {"s": 1.0, "ms": 1e-3}
+
+
+@dataclass(frozen=True)
+class ColumnMap:
+    """CSV column ``source`` holds catalogue channel ``channel`` in ``unit``."""
+
+    source: str
+    channel: str
+    unit: str
+
+    @classmethod
+    def parse(cls, text: str) -> ColumnMap:
+        """``SOURCE=CHANNEL`` or ``SOURCE=CHANNEL:UNIT`` (the unit defaults to the channel's SI unit)."""
+        if "=" not in text:
+            raise RecordingError(f"column mapping {text!r}: write SOURCE=CHANNEL[:UNIT]")
+        source, target = text.rsplit("=", 1)
+        channel, _, unit = target.partition(":")
+        channel, unit = channel.strip(), unit.strip()
+        if channel not in catalogue.CHANNELS:
+            raise RecordingError(f"column mapping {text!r}: unknown channel {channel!r} "
+                                 f"(known: {', '.join(catalogue.CHANNELS)})")
+        unit = unit or catalogue.CHANNELS[channel].unit
+        if unit not in UNITS:
+            raise RecordingError(f"column mapping {text!r}: unknown unit {unit!r} "
+                                 f"(known: {', '.join(UNITS)})")
+        if UNITS[unit][0] != catalogue.CHANNELS[channel].unit:
+            raise RecordingError(f"column mapping {text!r}: unit {unit!r} is not a unit of "
+                                 f"{catalogue.CHANNELS[channel].unit} ({channel})")
+        return cls(source.strip(), channel, unit)
+
+
+@dataclass(frozen=True)
+class CsvLayout:
+    """How the CSV is written."""
+
+    time_column: str = "t"
+    time_unit: str = "s"
+    delimiter: str | None = None  # sniffed when None
+    decimal: str = "."
+    uniform_tolerance: float = 0.01  # allowed deviation of any time step from the median, relative
+    p0: float = 1e5  # Pa, added to gauge pressures
+    invert: tuple[str, ...] = field(default_factory=tuple)  # channels whose polarity is reversed
+
+
+def _sniff(path: Path) -> str:
+    with open(path, newline="", encoding="utf-8-sig") as fh:
+        head = fh.read(4096)
+    try:
+        return csv.Sniffer().sniff(head, delimiters=",;\t").delimiter
+    except csv.Error:
+        return ","
+
+
+def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout = CsvLayout()) -> tuple[
+        pd.DataFrame, float]:
+    """The mapped channels in SI, indexed by time from 0 [s], and the sample rate [Hz]."""
+    path = Path(path)
+    if not path.is_file():
+        raise RecordingError(f"{path}: no such CSV file")
+    if layout.time_unit not in TIME_UNITS:
+        raise RecordingError(f"{path}: unknown time unit {layout.time_unit!r} "
+                             f"(known: {', '.join(TIME_UNITS)})")
+    columns = list(columns)
+    if not columns:
+        raise RecordingError(f"{path}: no column mapping given")
+    try:
+        raw = pd.read_csv(path, sep=layout.delimiter or _sniff(path), decimal=layout.decimal,
+                          comment="#", skipinitialspace=True, encoding="utf-8-sig")
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise RecordingError(f"{path}: not a readable CSV ({' '.join(str(exc).split())[:120]})") from None
+    raw.columns = [str(c).strip() for c in raw.columns]
+    for name in [layout.time_column] + [c.source for c in columns]:
+        if name not in raw.columns:
+            raise RecordingError(f"{path}: no column {name!r} (columns: {', '.join(raw.columns)})")
+    t = _numeric(raw[layout.time_column], path, layout.time_column) * TIME_UNITS[layout.time_unit]
+    fs = _sample_rate(t, path, layout)
+    out = {}
+    for c in columns:
+        if c.channel in out:
+            raise RecordingError(f"{path}: channel {c.channel!r} mapped twice")
+        _, factor, offset = UNITS[c.unit]
+        x = _numeric(raw[c.source], path, c.source) * factor
+        x = x + (layout.p0 if math.isnan(offset) else offset)
+        if c.channel in layout.invert:
+            x = -x
+        out[c.channel] = x
+    unknown = set(layout.invert) - set(out)
+    if unknown:
+        raise RecordingError(f"{path}: --invert names channel {sorted(unknown)[0]!r}, which is not mapped")
+    data = pd.DataFrame(out, index=pd.Index(np.arange(t.size) / fs, name="t"))
+    data.attrs["units"] = {ch: catalogue.CHANNELS[ch].unit for ch in data.columns}
+    return data, fs
+
+
+def _numeric(col: pd.Series, path: Path, name: str) -> np.ndarray:
+    x = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
+    if x.size == 0 or np.all(np.isnan(x)):
+        raise RecordingError(f"{path}: column {name!r} is empty")
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        raise RecordingError(f"{path}: column {name!r} has {bad.size} empty, NaN or non-numeric values "
+                             f"(first at data row {bad[0] + 1}: {col.iloc[bad[0]]!r})")
+    return x
+
+
+def _sample_rate(t: np.ndarray, path: Path, layout: CsvLayout) -> float:
+    if t.size < 2:
+        raise RecordingError(f"{path}: time column has fewer than 2 samples")
+    steps = np.diff(t)
+    if np.any(steps == 0):
+        i = int(np.flatnonzero(steps == 0)[0])
+        raise RecordingError(f"{path}: time {t[i]!r} appears twice (data rows {i + 1} and {i + 2})")
+    if np.any(steps < 0):
+        i = int(np.flatnonzero(steps < 0)[0])
+        raise RecordingError(f"{path}: time decreases from {t[i]!r} to {t[i + 1]!r} (data row {i + 2})")
+    dt = float(np.median(steps))
+    worst = int(np.argmax(np.abs(steps - dt)))
+    if abs(steps[worst] - dt) > layout.uniform_tolerance * dt:
+        raise RecordingError(f"{path}: sampling not uniform: step {steps[worst]!r} s at data row {worst + 2} "
+                             f"against a median of {dt!r} s (tolerance {layout.uniform_tolerance:.0%})")
+    return 1.0 / dt
+
+
+def import_csv(path: Path | str, out: Path | str, test_kind: str, columns: Iterable[ColumnMap],
+               meta: Mapping[str, object], layout: CsvLayout = CsvLayout(), *,
+               overwrite: bool = False) -> Path:
+    """Import ``path`` as a recording of ``test_kind`` written to ``out`` (MCAP), checked."""
+    catalogue.kind(test_kind)
+    data, fs = load_csv(path, columns, layout)
+    catalogue.require(test_kind, data.attrs["units"], str(path))
+    notes = str(meta.get("notes", "")) or f"imported from {Path(path).name}"
+    test = TestMeta(test_kind=test_kind, seat=str(meta.get("seat", "unknown")),
+                    load_mass=float(meta.get("load_mass", 0.0)), sample_rate=fs,
+                    run=int(meta.get("run", 1)), excitation=str(meta.get("excitation", "")), notes=notes,
+                    extra={"source_csv": Path(path).name})
+    return write(out, test, data, attachments={"import.txt": _provenance(path, columns, layout).encode()},
+                 overwrite=overwrite)
+
+
+def _provenance(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout) -> str:
+    lines = [f"source = {Path(path).name}", f"time = {layout.time_column} [{layout.time_unit}]"]
+    lines += [f"{c.channel} <- {c.source} [{c.unit}]" + (" inverted" if c.channel in layout.invert else "")
+              for c in columns]
+    if any(UNITS[c.unit][2] != UNITS[c.unit][2] for c in columns):  # NaN marks a gauge unit
+        lines.append(f"gauge pressures made absolute with p0 = {layout.p0!r} Pa")
+    return "\n".join(lines) + "\n"
