@@ -5,7 +5,10 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench lint clean
+.PHONY: setup test bench lint clean recordings
+
+RECORDINGS ?= data/recordings
+SEED ?= 1
 
 setup: $(STAMP)
 
@@ -20,6 +23,10 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench
+
+# every test of the paper on the virtual rig (kept when already made with the same seed and truth)
+recordings: $(STAMP)
+	$(BIN)/python -m pipeline recordings --out $(RECORDINGS) --seed $(SEED) $(if $(TRUTH),--truth $(TRUTH))
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -12,7 +12,7 @@ import time
 from collections.abc import Callable
 
 import seat
-from bench import accuracy
+from bench import accuracy, recordings_io
 from tests.reference import simulate_reference
 from tests.signals import band_limited
 
@@ -49,6 +49,7 @@ def main() -> int:
         ref = time.perf_counter() - t0
         print(f"  {p.name:12s} reference {ref:6.2f} s   simulator {ours * 1e3:6.2f} ms   "
               f"ratio {ref / ours:6.0f}x   (target >= {TARGET_RATIO:.0f})")
+    recordings_io.main()
     accuracy.main()
     return 0
 

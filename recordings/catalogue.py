@@ -43,6 +43,8 @@ CHANNELS: dict[str, Channel] = {c.name: c for c in (
 class TestKind:
     """One kind of rig test: what the rig does, and what it records."""
 
+    __test__ = False  # not a pytest class
+
     name: str
     title: str
     paper: str  # where the paper describes it

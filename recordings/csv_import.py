@@ -146,15 +146,17 @@ def _sample_rate(t: np.ndarray, path: Path, layout: CsvLayout) -> float:
     steps = np.diff(t)
     if np.any(steps == 0):
         i = int(np.flatnonzero(steps == 0)[0])
-        raise RecordingError(f"{path}: time {t[i]!r} appears twice (data rows {i + 1} and {i + 2})")
+        raise RecordingError(f"{path}: time {float(t[i]):g} s appears twice (data rows {i + 1} and {i + 2})")
     if np.any(steps < 0):
         i = int(np.flatnonzero(steps < 0)[0])
-        raise RecordingError(f"{path}: time decreases from {t[i]!r} to {t[i + 1]!r} (data row {i + 2})")
+        raise RecordingError(f"{path}: time decreases from {float(t[i]):g} s to {float(t[i + 1]):g} s "
+                             f"(data row {i + 2})")
     dt = float(np.median(steps))
     worst = int(np.argmax(np.abs(steps - dt)))
     if abs(steps[worst] - dt) > layout.uniform_tolerance * dt:
-        raise RecordingError(f"{path}: sampling not uniform: step {steps[worst]!r} s at data row {worst + 2} "
-                             f"against a median of {dt!r} s (tolerance {layout.uniform_tolerance:.0%})")
+        raise RecordingError(f"{path}: sampling not uniform: step {float(steps[worst]):g} s at data row "
+                             f"{worst + 2} against a median of {dt:g} s "
+                             f"(tolerance {layout.uniform_tolerance:.0%})")
     return 1.0 / dt
 
 

@@ -36,6 +36,8 @@ class RecordingError(ValueError):
 class TestMeta:
     """What a recording is: the ``seatrig.test`` metadata record."""
 
+    __test__ = False  # not a pytest class
+
     test_kind: str  # a name from recordings.catalogue
     seat: str  # the seat tested (a name or a laboratory's identifier)
     load_mass: float  # kg on the seat (0 where the test has none)

@@ -126,10 +126,14 @@ def _smooth(x: np.ndarray, width_s: float, rate: float) -> np.ndarray:
     return np.convolve(padded, w, mode="same")[n:-n]
 
 
-def _through(points: list[float], speed: float, rate: float, hold: float = 2.0) -> np.ndarray:
-    """Constant-speed moves through ``points`` [m] at ``speed`` [m/s], held ``hold`` s at both ends."""
+def _through(points: list[float], speed: float, rate: float, hold: float = 2.0,
+             dwell: float = 0.0) -> np.ndarray:
+    """Constant-speed moves through ``points`` [m] at ``speed`` [m/s], held ``hold`` s at both ends
+    and ``dwell`` s at each turning point (so that rounding the corners keeps their extremes)."""
     xs = [np.full(round(hold * rate), points[0])]
-    for a, b in itertools.pairwise(points):
+    for i, (a, b) in enumerate(itertools.pairwise(points)):
+        if i > 0 and dwell > 0:
+            xs.append(np.full(round(dwell * rate), a))
         n = max(2, round(abs(b - a) / speed * rate))
         xs.append(np.linspace(a, b, n, endpoint=False))
     xs.append(np.full(round(hold * rate), points[-1]))
@@ -187,7 +191,7 @@ def _air_spring(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> 
     h_ride = p.ride_height / p.delta_as + p.h0
     a = run.figures["amplitude_m"]
     speed = 4 * a * run.figures["frequency_hz"]
-    h = _smooth(_through([h_ride, h_ride + a, h_ride - a, h_ride], speed, rate), 1.0, rate)
+    h = _smooth(_through([h_ride, h_ride + a, h_ride - a, h_ride], speed, rate, dwell=1.0), 1.0, rate)
     return _air_spring_alone(p, h, run.load, rate)
 
 
@@ -238,7 +242,7 @@ def _buffers(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> dic
         lo, hi = _buffer_limits(p, f["force_limit_N"])
     else:
         lo, hi = p.ride_height - a, p.ride_height + a
-    z = _smooth(_through([p.ride_height, hi, lo, p.ride_height], speed, rate), 2.0, rate)
+    z = _smooth(_through([p.ride_height, hi, lo, p.ride_height], speed, rate, dwell=2.0), 2.0, rate)
     return _suspension(p, z, run.load, rate, config)
 
 
@@ -353,8 +357,8 @@ def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfi
     truth = truth or Truth.from_modified(seat.modified())
     config = config or RigConfig()
     runs = plan(config)
-    wanted = {"config": config.describe(), "truth": dumps(truth.modified),
-              "files": sorted(f"{r.name}.mcap" for r in runs)}
+    wanted = json.loads(json.dumps({"config": config.describe(), "truth": dumps(truth.modified),
+                                    "files": sorted(f"{r.name}.mcap" for r in runs)}))
     manifest = out / MANIFEST
     if manifest.exists() and not overwrite:
         have = json.loads(manifest.read_text(encoding="utf-8"))

@@ -1,0 +1,111 @@
+"""CSV import: another lab's layout in, a checked recording in SI out; every refusal in one line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import recordings
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "docs" / "examples" / "friction_lab_export.csv"
+
+
+def cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "pipeline", "import-csv", *args], cwd=ROOT,
+                          capture_output=True, text=True, check=False)
+
+
+def test_documented_example_imports(tmp_path):
+    out = tmp_path / "friction.mcap"
+    res = cli(str(EXAMPLE), "--test", "friction", "--time", "Zeit [ms]", "--time-unit", "ms",
+              "--decimal", ",", "--column", "Weg [mm]=z:mm", "--invert", "z", "--column", "Kraft [kN]=F:kN",
+              "--column", "Druck [barg]=p_as:barg", "--seat", "conventional", "--load", "100", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    rec = recordings.read(out)
+    assert rec.meta.sample_rate == pytest.approx(200.0)
+    # first data row: 0,0;-133,9325;1,04187;4,22565 → z = +0.1339325 m, F = 1041.87 N, p = 5.22565 bar abs
+    first = rec.data.iloc[0]
+    assert first["z"] == pytest.approx(0.1339325)
+    assert first["F"] == pytest.approx(1041.87)
+    assert first["p_as"] == pytest.approx(522565.0)
+    assert rec.units == {"z": "m", "F": "N", "p_as": "Pa"}
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "lab.csv"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+SHAKER_HEAD = "time\tacc_floor_g\tdisp_floor_mm\tacc_seat_g\tstroke_mm\n"
+
+
+def _shaker_rows(n=50, dt=0.002, t0=0.0):
+    t = t0 + np.arange(n) * dt
+    return "".join(f"{ti:.4f}\t{0.1 * np.sin(ti):.6f}\t{np.cos(ti):.4f}\t{0.05 * np.sin(ti):.6f}\t{134 + ti:.3f}\n"
+                   for ti in t)
+
+
+SHAKER_MAP = ["--column", "acc_floor_g=a_platform:g", "--column", "disp_floor_mm=x_platform:mm",
+              "--column", "acc_seat_g=a_seat:g", "--column", "stroke_mm=z:mm", "--time", "time"]
+
+
+def test_tab_separated_shaker_export_in_g_and_mm(tmp_path):
+    path = _write(tmp_path, SHAKER_HEAD + _shaker_rows())
+    out = tmp_path / "s.mcap"
+    res = cli(str(path), "--test", "shaker", *SHAKER_MAP, "--excitation", "EM3", "--load", "100", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    rec = recordings.read(out)
+    assert rec.meta.sample_rate == pytest.approx(500.0)
+    t = np.arange(50) * 0.002
+    np.testing.assert_allclose(rec.data["a_platform"], np.round(0.1 * np.sin(t), 6) * 9.80665, rtol=1e-12)
+    np.testing.assert_allclose(rec.data["z"], np.round(134 + t, 3) * 1e-3, rtol=1e-12)
+    # never overwritten unless asked
+    again = cli(str(path), "--test", "shaker", *SHAKER_MAP, "--out", str(out))
+    assert again.returncode == 2 and "exists already" in again.stderr
+
+
+FOUR = SHAKER_MAP[:6]  # a_platform, x_platform, a_seat: the fourth mapping is the case's own
+
+
+@pytest.mark.parametrize(
+    ("body", "mapping", "message"),
+    [
+        (SHAKER_HEAD + _shaker_rows(5) + _shaker_rows(5, t0=0.008), SHAKER_MAP, "appears twice"),
+        (SHAKER_HEAD + _shaker_rows(5, t0=0.02) + _shaker_rows(5), SHAKER_MAP, "time decreases"),
+        (SHAKER_HEAD + _shaker_rows(5) + _shaker_rows(5, t0=0.013), SHAKER_MAP, "sampling not uniform"),
+        (SHAKER_HEAD + _shaker_rows(5) + "0.0100\t0.1\tnan\t0.2\t134\n", SHAKER_MAP,
+         "column 'disp_floor_mm' has 1 empty"),
+        (SHAKER_HEAD + _shaker_rows(5) + "0.0100\t0.1\t\t0.2\t134\n", SHAKER_MAP,
+         "column 'disp_floor_mm' has 1 empty"),
+        (SHAKER_HEAD, SHAKER_MAP, "column 'time' is empty"),
+        (SHAKER_HEAD + _shaker_rows(5), [*FOUR, "--column", "stroke_mm=z:furlong", "--time", "time"],
+         "unknown unit 'furlong'"),
+        (SHAKER_HEAD + _shaker_rows(5), [*FOUR, "--column", "stroke_mm=z:bar", "--time", "time"],
+         "unit 'bar' is not a unit of m"),
+        (SHAKER_HEAD + _shaker_rows(5), [*FOUR, "--column", "nosuch=z:mm", "--time", "time"],
+         "no column 'nosuch'"),
+        (SHAKER_HEAD + _shaker_rows(5), [*FOUR, "--column", "stroke_mm=zz:mm", "--time", "time"],
+         "unknown channel 'zz'"),
+    ],
+)
+def test_bad_csv_refused_in_one_line(tmp_path, body, mapping, message):
+    path = _write(tmp_path, body)
+    res = cli(str(path), "--test", "shaker", *mapping, "--out", str(tmp_path / "x.mcap"))
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "Traceback" not in res.stderr
+    assert not (tmp_path / "x.mcap").exists()
+
+
+def test_missing_required_channel_refused(tmp_path):
+    path = _write(tmp_path, SHAKER_HEAD + _shaker_rows())
+    res = cli(str(path), "--test", "shaker", "--column", "acc_floor_g=a_platform:g", "--time", "time",
+              "--out", str(tmp_path / "x.mcap"))
+    assert res.returncode == 2
+    assert "channel 'x_platform' required by a shaker test is missing" in res.stderr
