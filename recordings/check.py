@@ -18,6 +18,7 @@ class Report:
     path: str
     recording: Recording
     problems: tuple[str, ...]
+    excitation: excitation.Conformance | None = None
 
     def lines(self) -> list[str]:
         m = self.recording.meta
@@ -33,6 +34,12 @@ class Report:
             out.append("  attachments: " + ", ".join(self.recording.attachments))
         if m.notes:
             out.append(f"  notes: {m.notes}")
+        if self.excitation is not None:
+            c = self.excitation
+            out.append(f"  excitation {m.excitation}: r.m.s. {c.rms:.3f} m/s² ({c.rms_error:+.2%} of target), "
+                       f"PSD within {c.worst_psd_deviation:.1%} of the target's peak "
+                       f"(worst at {c.worst_at_hz:.2f} Hz), "
+                       f"platform stroke {c.stroke * 1e3:.1f} mm peak to peak")
         if self.problems:
             out += [f"  problem: {p}" for p in self.problems]
         else:
@@ -53,8 +60,22 @@ def _ranges(rec: Recording) -> dict[str, tuple[float, float]]:
             if isinstance(v, dict) and "range" in v}
 
 
-def problems(rec: Recording) -> list[str]:
-    """Every problem found in a readable recording."""
+def _excitation(rec: Recording) -> tuple[excitation.Conformance | None, list[str]]:
+    """The shaker input's conformance to its class, and what is wrong with it."""
+    m = rec.meta
+    if m.test_kind != "shaker" or "a_platform" not in rec.data:
+        return None, []
+    if m.excitation not in excitation.CLASSES:
+        return None, [f"excitation {m.excitation!r} is not a known class ({', '.join(excitation.CLASSES)}); "
+                      "its input was not checked"]
+    try:
+        c = excitation.conformance(rec.data["a_platform"].to_numpy(), m.sample_rate, m.excitation)
+    except ValueError as exc:
+        return None, [f"excitation {m.excitation}: {exc}"]
+    return c, [f"excitation {m.excitation}: {p}" for p in c.problems]
+
+
+def _channel_problems(rec: Recording) -> list[str]:
     found = catalogue.channel_problems(rec.meta.test_kind, rec.units)
     ranges = _ranges(rec)
     for name in rec.data.columns:
@@ -71,20 +92,15 @@ def problems(rec: Recording) -> list[str]:
             if clipped:
                 found.append(f"channel {name!r}: {clipped} samples at the converter's limits "
                              f"[{lo:g}, {hi:g}] (clipped)")
-    m = rec.meta
-    if m.test_kind == "shaker" and "a_platform" in rec.data:
-        if m.excitation in excitation.CLASSES:
-            try:
-                c = excitation.conformance(rec.data["a_platform"].to_numpy(), m.sample_rate, m.excitation)
-                found += [f"excitation {m.excitation}: {p}" for p in c.problems]
-            except ValueError as exc:
-                found.append(f"excitation {m.excitation}: {exc}")
-        else:
-            found.append(f"excitation {m.excitation!r} is not a known class "
-                         f"({', '.join(excitation.CLASSES)}); its input was not checked")
     return found
+
+
+def problems(rec: Recording) -> list[str]:
+    """Every problem found in a readable recording."""
+    return _channel_problems(rec) + _excitation(rec)[1]
 
 
 def check(rec: Recording, path: str) -> Report:
     """The report for one recording read from ``path``."""
-    return Report(path, rec, tuple(problems(rec)))
+    conformance, excitation_problems = _excitation(rec)
+    return Report(path, rec, tuple(_channel_problems(rec) + excitation_problems), conformance)
