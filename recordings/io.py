@@ -132,6 +132,8 @@ def read(path: Path | str, *, strict: bool = True) -> Recording:
     carries one in a wrong unit, is refused too (recordings.catalogue).
     """
     path = Path(path)
+    if path.is_dir():
+        raise RecordingError(f"{path}: is a folder, not a recording")
     if not path.is_file():
         raise RecordingError(f"{path}: no such recording")
     if path.stat().st_size == 0:
