@@ -79,13 +79,18 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_recordings(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
     from recordings.virtual_rig import RigConfig, Truth, record_all
 
     truth = Truth.from_modified(seat.load(args.truth) if args.truth else seat.modified())
     config = RigConfig.ideal(seed=args.seed) if args.ideal else RigConfig(seed=args.seed)
+    effects = {name: False for name in ("anti_alias", "offsets", "noise", "quantisation")
+               if getattr(args, f"no_{name}")}
+    config = replace(config, sensors=replace(config.sensors, **effects))
+    if args.no_shear_inertia:
+        config = replace(config, shear_inertia=0.0)
     if args.shaker_seconds is not None:
-        from dataclasses import replace
-
         config = replace(config, shaker_duration=args.shaker_seconds)
     written = list(record_all(args.out, truth, config, overwrite=args.overwrite,
                               progress=sys.stderr.isatty()))
@@ -136,6 +141,8 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--seed", type=int, default=1)
     rec.add_argument("--truth", help="parameter file of the plant's (modified) seat; default Appendix A")
     rec.add_argument("--ideal", action="store_true", help="no sensor effects, no shear inertia")
+    for name in ("anti-alias", "offsets", "noise", "quantisation", "shear-inertia"):
+        rec.add_argument(f"--no-{name}", action="store_true", help=f"switch the plant's {name} off")
     rec.add_argument("--shaker-seconds", type=float, default=None, help="duration of each shaker run")
     rec.add_argument("--overwrite", action="store_true")
     rec.set_defaults(func=_cmd_recordings)

@@ -133,3 +133,12 @@ def test_make_recordings_cli_refuses_a_foreign_folder(tmp_path):
                          capture_output=True, text=True, check=False)
     assert res.returncode == 2 and "holds recordings already" in res.stderr
     assert (tmp_path / "lab_run.mcap").read_bytes() == b"x"
+
+
+def test_cli_switches_each_effect_off(tmp_path):
+    args = [sys.executable, "-m", "pipeline", "recordings", "--shaker-seconds", "85", "--no-noise",
+            "--no-shear-inertia", "--out", str(tmp_path)]
+    res = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, check=False)
+    assert res.returncode == 0, res.stderr
+    rig = recordings.read(tmp_path / "geometry.mcap").attachments["rig.toml"].decode()
+    assert "noise = false" in rig and "offsets = true" in rig and "shear_inertia_kg = 0.0" in rig
