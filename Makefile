@@ -5,9 +5,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench lint clean recordings
+.PHONY: setup test bench lint clean recordings identify
 
-RECORDINGS ?= data/recordings
+RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
 
 setup: $(STAMP)
@@ -26,7 +26,11 @@ bench: $(STAMP)
 
 # every test of the paper on the virtual rig (kept when already made with the same seed and truth)
 recordings: $(STAMP)
-	$(BIN)/python -m pipeline recordings --out $(RECORDINGS) --seed $(SEED) $(if $(TRUTH),--truth $(TRUTH))
+	$(BIN)/python -m pipeline recordings --out $(RIG_RECORDINGS) --seed $(SEED) $(if $(TRUTH),--truth $(TRUTH))
+
+# RECORDINGS=dir identifies a laboratory's own recordings; by default the virtual rig's (made first)
+identify: $(STAMP) $(if $(RECORDINGS),,recordings)
+	$(BIN)/python -m pipeline identify --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/identification
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -117,6 +117,29 @@ def _cmd_import_csv(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_identify(args: argparse.Namespace) -> int:
+    from identification.common import IdentificationError
+    from pipeline.identify import identify
+
+    folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
+    if not args.recordings and not any(folder.glob("*.mcap")):
+        print(f"{folder}: no recordings; making the virtual rig's first", file=sys.stderr)
+        from recordings.virtual_rig import record_all
+
+        for _ in record_all(folder, progress=sys.stderr.isatty()):
+            pass
+    try:
+        p, results, out = identify(folder, args.out)
+    except IdentificationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    for r in results:
+        shown = ", ".join(f"{k} = {v:.5g} ± {r.stderr[k]:.2g}" for k, v in r.values.items())
+        print(f"{r.stage:10s} {r.seconds:6.2f} s  {shown}")
+    print(f"{out}: parameters.toml, report.md, figures/ ({sum(r.seconds for r in results):.1f} s)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -146,6 +169,12 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--shaker-seconds", type=float, default=None, help="duration of each shaker run")
     rec.add_argument("--overwrite", action="store_true")
     rec.set_defaults(func=_cmd_recordings)
+
+    ide = sub.add_parser("identify", help="identify the seat's parameters from its recordings")
+    ide.add_argument("--recordings", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, made by the "
+                     "virtual rig when empty)")
+    ide.add_argument("--out", type=Path, default=Path("out/identification"))
+    ide.set_defaults(func=_cmd_identify)
 
     imp = sub.add_parser("import-csv", help="import a rig's CSV export as a checked recording")
     imp.add_argument("file")

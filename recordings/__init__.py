@@ -2,6 +2,6 @@
 ISO 7096 excitations, and the virtual rig that records every test of the paper."""
 
 from recordings.format import FORMAT_VERSION, RecordingError, TestMeta
-from recordings.io import Recording, read, write
+from recordings.io import Recording, read, read_meta, write
 
-__all__ = ["FORMAT_VERSION", "Recording", "RecordingError", "TestMeta", "read", "write"]
+__all__ = ["FORMAT_VERSION", "Recording", "RecordingError", "TestMeta", "read", "read_meta", "write"]

@@ -151,6 +151,26 @@ def read(path: Path | str, *, strict: bool = True) -> Recording:
     return rec
 
 
+def read_meta(path: Path | str) -> TestMeta:
+    """Only the ``seatrig.test`` metadata of a recording (fast: the samples are not read)."""
+    path = Path(path)
+    if not path.is_file() or path.stat().st_size == 0:
+        raise RecordingError(f"{path}: no such recording, or empty")
+    try:
+        with open(path, "rb") as stream:
+            reader = make_reader(stream)
+            if reader.get_header().profile != PROFILE:
+                raise RecordingError(f"{path}: not a {PROFILE} recording")
+            records = [m for m in reader.iter_metadata() if m.name == METADATA_NAME]
+    except RecordingError:
+        raise
+    except Exception as exc:
+        raise RecordingError(f"{path}: not a readable recording ({type(exc).__name__})") from None
+    if not records:
+        raise RecordingError(f"{path}: no {METADATA_NAME!r} metadata record")
+    return TestMeta.from_record(dict(records[0].metadata), str(path))
+
+
 def _read(path: Path) -> Recording:
     origin = str(path)
     with open(path, "rb") as stream:

@@ -51,6 +51,9 @@ SENSORS: dict[str, Sensor] = {
     "p_add": Sensor(500.0, 0.0, 0.0, 1.2e6),
     "mdot": Sensor(0.0, 0.0, -0.02, 0.02, relative_noise=0.01),
 }
+# the friction test's own short-stroke transducer ("the displacement sensor was installed", §3.4,
+# Fig. 5a): ±10 mm about ride height, a tenth of the long-stroke sensor's noise
+SHORT_STROKE_Z = Sensor(5e-6, 0.0, 0.124, 0.144)
 
 
 @dataclass(frozen=True)
@@ -64,15 +67,19 @@ class SensorEffects:
 
 
 def measure(true: dict[str, np.ndarray], plant_rate: float, fs: float, effects: SensorEffects,
-            rng: np.random.Generator) -> dict[str, np.ndarray]:
-    """Each channel as its sensor records it at ``fs`` from the true signal at ``plant_rate``."""
+            rng: np.random.Generator, fitted: dict[str, Sensor] | None = None) -> dict[str, np.ndarray]:
+    """Each channel as its sensor records it at ``fs`` from the true signal at ``plant_rate``.
+
+    ``fitted`` replaces the default sensor of some channels (a test's own transducer).
+    """
+    chosen = SENSORS | (fitted or {})
     factor = round(plant_rate / fs)
     if abs(factor * fs - plant_rate) > 1e-9 * plant_rate:
         raise ValueError(f"plant rate {plant_rate} Hz is not a multiple of the sample rate {fs} Hz")
     sos = sps.butter(AA_ORDER, AA_CUTOFF * fs, "lowpass", fs=plant_rate, output="sos")
     out = {}
     for name, x in true.items():
-        s = SENSORS[name]
+        s = chosen[name]
         y = x
         if effects.anti_alias:
             # start the filter settled on the first value, as a rig that was on before the run

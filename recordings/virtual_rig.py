@@ -295,6 +295,9 @@ def _damping(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> dic
     return _shake(truth.of(run.seat), acc, run.load, rate, config)
 
 
+# transducers a test brings of its own, in place of the rig's defaults
+FITTED_SENSORS: dict[str, dict[str, sensors.Sensor]] = {"friction": {"z": sensors.SHORT_STROKE_Z}}
+
 PLANTS: dict[str, Plant] = {"geometry": _geometry, "air_spring": _air_spring,
                             "air_spring_relaxation": _relaxation, "damper": _damper,
                             "friction": _friction, "buffers": _buffers, "throttle": _throttle,
@@ -313,7 +316,7 @@ def record(run: Run, truth: Truth, config: RigConfig) -> tuple[TestMeta, pd.Data
     rng = _rng(config, run)
     rate = run.fs * config.oversample
     true = PLANTS[run.kind](run, truth, config, rate, rng)
-    measured = sensors.measure(true, rate, run.fs, config.sensors, rng)
+    measured = sensors.measure(true, rate, run.fs, config.sensors, rng, FITTED_SENSORS.get(run.kind))
     n = len(next(iter(measured.values())))
     data = pd.DataFrame(measured, index=pd.Index(np.arange(n) / run.fs, name="t"))
     data.attrs["units"] = {c: catalogue.CHANNELS[c].unit for c in data.columns}
@@ -331,7 +334,7 @@ def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:
     calibration = ["# sensor chain: noise r.m.s., offset bound, 16-bit range, in SI",
                    f"anti_alias = \"{sensors.AA_ORDER}th-order Butterworth at {sensors.AA_CUTOFF} fs\""]
     for name in catalogue.KINDS[run.kind].required:
-        s = sensors.SENSORS[name]
+        s = (sensors.SENSORS | FITTED_SENSORS.get(run.kind, {}))[name]
         calibration.append(f"{name} = {{ noise_rms = {s.noise_rms!r}, offset_max = {s.offset_max!r}, "
                            f"range = [{s.range_lo!r}, {s.range_hi!r}], lsb = {s.lsb!r}, "
                            f"relative_noise = {s.relative_noise!r} }}")

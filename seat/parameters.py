@@ -231,7 +231,8 @@ def load(path: Path | str) -> SeatParameters:
     """
     table = _read_toml(path)
     head = table.get("seat", {})
-    unknown = set(table) - {"seat", "parameters"}
+    # identification's files add what each value rests on; the parameter set is [seat] and [parameters]
+    unknown = set(table) - {"seat", "parameters", "identified", "not_identified", "provenance"}
     if unknown:
         raise ParameterError(f"{path}: unknown section [{sorted(unknown)[0]}]")
     values: dict[str, Any] = dict(model_defaults())

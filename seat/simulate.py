@@ -26,12 +26,14 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Iterable
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 
 from seat import kernel
 from seat.equilibrium import initial_state
+from seat.forces import air_spring_volume
 from seat.parameters import ParameterError, SeatParameters
 
 DEFAULT_MAX_STEP = 1e-3  # s
@@ -178,11 +180,12 @@ def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: floa
 
 def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: float | None = None,
                         *, z_dot: object | None = None, substeps: int | None = None,
-                        switch_off: Iterable[str] = ()) -> pd.DataFrame:
+                        switch_off: Iterable[str] = (), air_mass: float | None = None) -> pd.DataFrame:
     """Forces and gas states for a prescribed relative displacement z(t) [m] sampled at ``fs``.
 
     The air spring holds the air mass that levels the seat at ride height for ``load_mass``
-    [kg]; at t = 0 it is at wall temperature at z[0]. ``z_dot`` [m/s] defaults to the central
+    [kg], or ``air_mass`` [kg] when given (identification); at t = 0 it is at wall temperature
+    at z[0], the reservoir (if any) at the same pressure. ``z_dot`` [m/s] defaults to the central
     difference of z. The column ``F_total`` is the force the upper part's load cell reads.
     """
     z_in = _signal(z, "z")
@@ -193,6 +196,13 @@ def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: floa
     mass = _load(p, load_mass)
     P = parameter_vector(p, mass, switch_off)
     s = initial_state(p, mass, float(z_in[0]))
+    if air_mass is not None:
+        if not (isinstance(air_mass, numbers.Real) and math.isfinite(air_mass) and air_mass > 0):
+            raise InputError(f"air_mass: must be a mass > 0 kg, got {air_mass!r}")
+        V0 = float(air_spring_volume(s.z, p.A_ef, p.delta_as, p.h0))
+        p_start = air_mass * p.R * p.T_w / V0
+        m_add = p_start * p.V_add / (p.R * p.T_w) if p.reservoir else 0.0
+        s = replace(s, p_as=p_start, p_add=p_start, m_as=float(air_mass), m_add=m_add)
     y0 = np.array([s.z, s.z_dot, s.F_ff, s.p_as, s.p_add, s.m_as, s.m_add])
     if substeps is None:
         n_sub = _substeps_for_friction(P, float(np.max(np.abs(v_in))), fs, n_sub)

@@ -1,0 +1,136 @@
+"""Air-spring stage: the effective area A_ef (eq. 3), the pressure model (eqs. 4-6) and the
+heat-transfer coefficient α_as (eq. 4) (§3.4, Fig. 3).
+
+The air spring is tested alone in its own coordinate h_as (V = A_ef·h_as), so eq. 3 reads
+F = A_ef (p - p0). The pressure model is the simulator's own (eqs. 4-6, the closed air spring
+moved along the measured h_as), fitted for the air mass it holds. The heat transfer is fitted on
+the quick compression held still, whose relaxation is governed by the thermal time constant
+m c_v/(α_as A_as); the 1 mHz triangle is nearly isothermal and barely depends on α_as, which the
+stage shows by fitting α_as there too and reporting how poorly it is determined.
+"""
+
+from __future__ import annotations
+
+import lmfit
+import numpy as np
+
+import seat
+from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
+
+STAGE = "air_spring"
+
+
+_H0 = 0.01  # m: with δ_as = 1, V = A_ef (z + h0) = A_ef h_as for z = h_as - h0
+
+
+def _alone(base: seat.SeatParameters, A_ef: float, alpha_as: float) -> seat.SeatParameters:
+    """The air spring on its own, in its own coordinate (δ_as = 1); nothing else acts."""
+    return base.replace(A_ef=A_ef, alpha_as=alpha_as, delta_as=1.0, h0=_H0, d_d=0.0, d_u=10.0, reservoir=False)
+
+
+def simulate_pressure(base: seat.SeatParameters, h: np.ndarray, fs: float, A_ef: float, alpha_as: float,
+                      air_mass: float) -> np.ndarray:
+    """Pressure [Pa] of the closed air spring moved along h(t) [m] (eqs. 4-6)."""
+    out = seat.simulate_prescribed(_alone(base, A_ef, alpha_as), h - _H0, fs, 100.0, air_mass=air_mass,
+                                   switch_off=("friction", "damper", "buffers"))
+    return out["p_as"].to_numpy()
+
+
+def _pressure_fit(base, h, p_meas, fs, A_ef, alpha_start, vary_alpha: bool):
+    m_start = p_meas[0] * A_ef * h[0] / (base.R * base.T_w)
+    params = lmfit.Parameters()
+    params.add("air_mass", value=m_start, min=0.2 * m_start, max=5 * m_start)
+    params.add("alpha_as", value=alpha_start, min=0.01, max=1e4, vary=vary_alpha)
+    scale = float(np.std(p_meas)) or 1.0
+
+    def residual(pars):
+        return (simulate_pressure(base, h, fs, A_ef, pars["alpha_as"].value, pars["air_mass"].value) - p_meas) / scale
+
+    return lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
+
+
+def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
+    """A_ef from the slow triangle, α_as and the air mass from the relaxation."""
+    slow = recs.find("air_spring", STAGE)[0]
+    relax = recs.find("air_spring_relaxation", STAGE)[0]
+    p0 = base.p0
+    # eq. 3 in the air spring's own coordinate, with a load-cell offset F_0
+    area = lmfit.Model(lambda gauge, A_ef, F_0: A_ef * gauge + F_0, independent_vars=["gauge"])
+    gauge = slow.data["p_as"].to_numpy() - p0
+    F = slow.data["F"].to_numpy()
+    fit_area = area.fit(F, area.make_params(A_ef=dict(value=5e-3, min=1e-4, max=0.1), F_0=dict(value=0.0)),
+                        gauge=gauge)
+    (values, errors) = check_fit(STAGE, fit_area, ["A_ef"])
+    A_ef = values["A_ef"]
+
+    # α_as from the relaxation (the quick compression held still)
+    h_r, p_r = relax.data["h_as"].to_numpy(), relax.data["p_as"].to_numpy()
+    fit_relax = _pressure_fit(base, h_r, p_r, relax.meta.sample_rate, A_ef, base.alpha_as, vary_alpha=True)
+    v_relax, e_relax = check_fit(STAGE, fit_relax, ["alpha_as", "air_mass"])
+    alpha = v_relax["alpha_as"]
+
+    # the pressure model on the slow triangle, with α_as as found; then with α_as free, to show
+    # that this test cannot carry it
+    h_s, p_s = slow.data["h_as"].to_numpy(), slow.data["p_as"].to_numpy()
+    fs_s = slow.meta.sample_rate
+    fit_slow = _pressure_fit(base, h_s, p_s, fs_s, A_ef, alpha, vary_alpha=False)
+    check_fit(STAGE, fit_slow, ["air_mass"])
+    fit_free = _pressure_fit(base, h_s, p_s, fs_s, A_ef, alpha, vary_alpha=True)
+    free = fit_free.params["alpha_as"]
+    # the same with the pressure reading drifting by 500 Pa over the run (0.1 % of reading)
+    drift = 500.0 * np.linspace(0.0, 1.0, p_s.size)
+    shifted = _pressure_fit(base, h_s, p_s + drift, fs_s, A_ef, alpha, vary_alpha=True).params["alpha_as"]
+    p_model_slow = simulate_pressure(base, h_s, fs_s, A_ef, alpha, fit_slow.params["air_mass"].value)
+    p_model_relax = simulate_pressure(base, h_r, relax.meta.sample_rate, A_ef, alpha, v_relax["air_mass"])
+    # a 10x change of α_as moves the slow test's pressure by this much [Pa]
+    p_tenfold = simulate_pressure(base, h_s, fs_s, A_ef, 10 * alpha, fit_slow.params["air_mass"].value)
+    sensitivity = float(np.max(np.abs(p_tenfold - p_model_slow)))
+    hold = relax.data.index.to_numpy() > relax.data.index[0] + 2.0 + 0.2  # after the compression
+    if free.stderr is None or not np.isfinite(free.stderr):
+        carried = "its standard error cannot even be estimated there"
+    else:
+        carried = f"α_as = {free.value:.3g} ± {free.stderr:.2g} W/(m² K)"
+    swing = float(np.ptp(p_s))
+    notes = [f"the 1 mHz triangle is nearly isothermal: multiplying α_as by 10 changes its pressure by at "
+             f"most {sensitivity:.0f} Pa, {sensitivity / swing:.2%} of its {swing / 1e5:.2f} bar swing. Fitted "
+             f"there, {carried}; with the pressure reading drifting by 500 Pa over the run (0.1 % of "
+             f"reading) it gives {shifted.value:.3g}. The test carries α_as only through an effect the size "
+             "of a sensor's drift, so α_as comes from the relaxation test, whose 1 s decay a slow drift "
+             "cannot imitate",
+             f"α_as is identified for A_as = {base.A_as:g} m² (Appendix A): only the product α_as·A_as "
+             "is identifiable"]
+    if not np.isfinite(sensitivity):
+        raise IdentificationError(STAGE, "the pressure model could not be simulated; check the recordings")
+
+    def plot(fig):
+        ax = fig.add_subplot(1, 3, 1)
+        ax.plot(h_s * 1e3, F, ".", ms=1, label="measured")
+        ax.plot(h_s * 1e3, A_ef * gauge + fit_area.params["F_0"].value, "-", label="A_ef (p - p0)")
+        ax.set_xlabel("air-spring height h_as [mm]")
+        ax.set_ylabel("force F [N]")
+        ax.legend()
+        ax = fig.add_subplot(1, 3, 2)
+        ax.plot(h_s * 1e3, p_s / 1e5, ".", ms=1, label="measured")
+        ax.plot(h_s * 1e3, p_model_slow / 1e5, "-", label="eqs. 4-6")
+        ax.set_xlabel("air-spring height h_as [mm]")
+        ax.set_ylabel("pressure [bar abs]")
+        ax.legend()
+        ax = fig.add_subplot(1, 3, 3)
+        t = relax.data.index.to_numpy()
+        ax.plot(t, p_r / 1e5, ".", ms=1, label="measured")
+        ax.plot(t, p_model_relax / 1e5, "-", label=f"α_as = {alpha:.3g}")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("pressure [bar abs]")
+        ax.set_title("compression and hold")
+        ax.legend()
+
+    report = "\n\n".join([f"effective area (eq. 3):\n{fit_area.fit_report()}",
+                          f"relaxation (eq. 4):\n{lmfit.fit_report(fit_relax)}",
+                          f"slow triangle, α_as fixed (eqs. 4-6):\n{lmfit.fit_report(fit_slow)}",
+                          f"slow triangle, α_as free:\n{lmfit.fit_report(fit_free)}"])
+    goodness = {"nrmse_force": nrmse(fit_area.best_fit, F), "nrmse_pressure_slow": nrmse(p_model_slow, p_s),
+                "nrmse_pressure_relaxation": nrmse(p_model_relax, p_r),
+                "nrmse_pressure_relaxation_hold": nrmse(p_model_relax[hold], p_r[hold])}
+    return StageResult(STAGE, {"A_ef": A_ef, "alpha_as": alpha}, {"A_ef": errors["A_ef"], "alpha_as": e_relax["alpha_as"]},
+                       report, goodness, [], correlations=correlations(fit_relax, ["alpha_as", "air_mass"]),
+                       notes=notes, plot=plot)

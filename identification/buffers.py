@@ -1,0 +1,88 @@
+"""Buffer stage: k_d1, k_d3, k_u1, k_u3, d_d, d_u of eqs. 9-11 from the slow strokes with the air
+spring closed (§3.4, Fig. 6).
+
+The load cell reads F = F_as + F_d + F_ff + F_b; the air-spring force comes from the recorded
+pressure (eq. 3), the damper and friction from the earlier stages, and the buffers' six
+coefficients are fitted to what remains, on both runs at once. The paper's ±80 mm stroke enters
+each buffer by about 7 mm, where the cubic and linear terms and the contact point are hard to tell
+apart; the deeper run (to 2 kN) separates them. The report gives the fit on the paper's run alone
+for comparison.
+"""
+
+from __future__ import annotations
+
+import lmfit
+import numpy as np
+
+import seat
+from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
+from identification.friction import friction_model, motion_path
+from seat.forces import buffer_force
+
+STAGE = "buffers"
+NAMES = ["k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u"]
+
+
+def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
+    """``prior`` carries the earlier stages' values (air spring, damper, friction)."""
+    runs = recs.find("buffers", STAGE)
+    data = []
+    for r in runs:
+        fs = r.meta.sample_rate
+        z_meas = r.data["z"].to_numpy()
+        z, v, v_smooth = motion_path(z_meas, fs, float(r.meta.extra.get("frequency_hz", 2e-3)))
+        # everything but the buffers, from the recorded pressure and the earlier stages
+        no_buffers = prior.replace(k_d1=0.0, k_d3=0.0, k_u1=0.0, k_u3=0.0, reservoir=False)
+        F_rest = friction_model(no_buffers, z, v, v_smooth, r.data["p_as"].to_numpy(), fs)[0]
+        data.append((z_meas, r.data["F"].to_numpy() - F_rest, r))
+    z_all = np.concatenate([d[0] for d in data])
+    if z_all.min() >= prior.d_d or z_all.max() <= prior.d_u:
+        raise IdentificationError(STAGE, "the strokes do not reach both buffers (below d_d and above d_u "
+                                  "of the prior); check the buffer recordings")
+
+    def make_params():
+        pars = lmfit.Parameters()
+        pars.add("k_d1", value=1e4, min=0.0, max=1e7)
+        pars.add("k_d3", value=1e8, min=0.0, max=1e11)
+        pars.add("k_u1", value=1e4, min=0.0, max=1e7)
+        pars.add("k_u3", value=1e8, min=0.0, max=1e11)
+        pars.add("d_d", value=prior.d_d, min=prior.d_d - 0.03, max=prior.d_d + 0.03)
+        pars.add("d_u", value=prior.d_u, min=prior.d_u - 0.03, max=prior.d_u + 0.03)
+        return pars
+
+    def residual(pars, sets):
+        v = [pars[n].value for n in NAMES]
+        return np.concatenate([buffer_force(z, *v[:4], v[4], v[5]) - F_b for z, F_b, _ in sets])
+
+    result = lmfit.minimize(residual, make_params(), args=(data,), method="least_squares", x_scale="jac")
+    values, errors = check_fit(STAGE, result, NAMES)
+    paper_only = lmfit.minimize(residual, make_params(), args=(data[:1],), method="least_squares", x_scale="jac")
+
+    fits, windows = [], []
+    for z, F_b, r in data:
+        model = buffer_force(z, *(values[n] for n in NAMES))
+        contact = (z < values["d_d"]) | (z > values["d_u"])
+        fits.append((r, z, F_b, model))
+        windows.append(nrmse(model[contact], F_b[contact]))
+    goodness = {"nrmse": nrmse(np.concatenate([f[3] for f in fits]), np.concatenate([f[2] for f in fits])),
+                "nrmse_contact": float(max(windows))}
+
+    def plot(fig):
+        ax = fig.add_subplot(1, 1, 1)
+        for r, z, F_b, model in fits:
+            ax.plot(z * 1e3, F_b, ".", ms=1, label=f"measured F - F_as - F_d - F_ff, run {r.meta.run}")
+            ax.plot(z * 1e3, model, "-", lw=0.8, label=f"eqs. 9-11, run {r.meta.run}")
+        ax.set_xlabel("relative displacement z [mm]")
+        ax.set_ylabel("buffer force F_b [N]")
+        ax.legend(fontsize=7)
+
+    def describe(fit) -> str:
+        return ", ".join(f"{n} = {fit.params[n].value:.4g} ± {fit.params[n].stderr or float('nan'):.2g}"
+                         for n in NAMES)
+
+    notes = [f"the paper's ±80 mm run alone: {describe(paper_only)}",
+             f"with the deeper run: {describe(result)}"]
+    report = (f"both runs:\n{lmfit.fit_report(result)}\n\nthe paper's ±80 mm run alone:\n"
+              f"{lmfit.fit_report(paper_only)}")
+    return StageResult(STAGE, values, errors, report, goodness, [], correlations=correlations(result, NAMES),
+                       notes=notes, plot=plot)

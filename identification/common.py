@@ -1,0 +1,125 @@
+"""What every identification stage shares: its result, its failure, and the checks on a fit."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import lmfit
+import numpy as np
+
+import recordings
+from recordings import RecordingError
+
+
+class IdentificationError(RuntimeError):
+    """A stage that cannot give a trustworthy result; the message names the stage and what to check."""
+
+    def __init__(self, stage: str, message: str):
+        super().__init__(f"stage {stage}: {message}")
+        self.stage = stage
+
+
+@dataclass
+class StageResult:
+    """One stage's identified values (SI) with standard errors, and how well the model fits."""
+
+    stage: str
+    values: dict[str, float]
+    stderr: dict[str, float]
+    report: str  # lmfit's fit report
+    goodness: dict[str, float]  # NRMSE of the fit on the whole record and on its informative windows
+    inputs: list[Path]
+    correlations: dict[tuple[str, str], float] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    plot: Callable[[object], None] | None = None  # draws measured against model on a matplotlib figure
+    seconds: float = 0.0
+
+
+def nrmse(model: np.ndarray, measured: np.ndarray) -> float:
+    """Root-mean-square error relative to the measured signal's range."""
+    span = float(np.ptp(measured))
+    return float(np.sqrt(np.mean((model - measured) ** 2)) / span) if span > 0 else math.inf
+
+
+class RecordingSet:
+    """The recordings in a folder, indexed by their metadata (read once)."""
+
+    def __init__(self, folder: Path | str):
+        self.folder = Path(folder)
+        if not self.folder.is_dir():
+            raise IdentificationError("recordings", f"{self.folder} is not a folder of recordings "
+                                      "(make recordings, or RECORDINGS=dir)")
+        self.meta: dict[Path, recordings.TestMeta] = {}
+        for path in sorted(self.folder.glob("*.mcap")):
+            try:
+                self.meta[path] = recordings.read_meta(path)
+            except RecordingError as exc:
+                raise IdentificationError("recordings", str(exc)) from None
+        self.used: list[Path] = []
+
+    def find(self, test_kind: str, stage: str, **meta: object) -> list[recordings.Recording]:
+        """Every recording of ``test_kind`` whose metadata match ``meta``, ordered by run, read strictly."""
+        paths = [p for p, m in self.meta.items()
+                 if m.test_kind == test_kind and all(getattr(m, k) == v for k, v in meta.items())]
+        if not paths:
+            wanted = ", ".join(f"{k} {v}" for k, v in meta.items())
+            raise IdentificationError(stage, f"no {test_kind} recording{' with ' + wanted if wanted else ''} "
+                                      f"in {self.folder} (make recordings, or RECORDINGS=dir)")
+        out = []
+        for path in sorted(paths, key=lambda p: (self.meta[p].run, p.name)):
+            try:
+                out.append(recordings.read(path))
+            except RecordingError as exc:
+                raise IdentificationError(stage, str(exc)) from None
+            self.used.append(path)
+        return out
+
+
+def check_fit(stage: str, result: lmfit.minimizer.MinimizerResult | lmfit.model.ModelResult,
+              names: list[str]) -> tuple[dict[str, float], dict[str, float]]:
+    """Values and standard errors of ``names``; refuse a fit that failed, sits on a bound, or has no errors."""
+    if not result.success:
+        raise IdentificationError(stage, f"the fit did not converge ({result.message}); check the recording")
+    values, errors = {}, {}
+    # noise-free data (the ideal virtual rig) fits exactly and leaves nothing to estimate errors from
+    exact = result.chisqr <= 1e-18 * max(result.ndata, 1)
+    for name in names:
+        par = result.params[name]
+        span = par.max - par.min
+        if math.isfinite(span) and (abs(par.value - par.min) < 1e-6 * span or abs(par.max - par.value) < 1e-6 * span):
+            raise IdentificationError(stage, f"{name} ended on its bound ({par.value:.6g} in [{par.min:.6g}, "
+                                             f"{par.max:.6g}]); check the recording and the starting values")
+        if exact and par.stderr is None:
+            values[name], errors[name] = float(par.value), 0.0
+            continue
+        if par.stderr is None or not math.isfinite(par.stderr) or par.stderr < 0:
+            raise IdentificationError(stage, f"the standard error of {name} cannot be estimated "
+                                             "(the recording may not excite it)")
+        values[name], errors[name] = float(par.value), float(par.stderr)
+    return values, errors
+
+
+def correlations(result, names: list[str]) -> dict[tuple[str, str], float]:
+    """Pairwise correlations of the fitted parameters."""
+    out = {}
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            c = (result.params[a].correl or {}).get(b)
+            if c is not None:
+                out[(a, b)] = float(c)
+    return out
+
+
+class Timer:
+    """Seconds spent in a block."""
+
+    def __enter__(self) -> Timer:
+        self.start = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.seconds = time.perf_counter() - self.start

@@ -1,0 +1,146 @@
+"""Friction stage: k_ff, β, γ of the Bouc-Wen law (eq. 8, with the sign of the γ term corrected)
+from the two small triangle runs (§3.4, Fig. 5).
+
+The model of the load-cell force is F = F_as + F_d + F_ff + F_b with the air-spring force from
+the measured pressure (eq. 3 with the identified A_ef and δ_as), the damper force from the
+identified polynomial (eq. 7), the buffers (zero in ±2 mm about ride height), and the friction
+force simulated along the measured motion for candidate k_ff, β, γ. The parameters are fitted as
+k_ff, s = β + γ and d = β - γ; β and γ follow, with their standard errors from the covariance.
+"""
+
+from __future__ import annotations
+
+import lmfit
+import numpy as np
+from scipy import signal
+from scipy.optimize import isotonic_regression
+
+import seat
+from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
+from seat.forces import air_spring_force, buffer_force, damper_force
+
+STAGE = "friction"
+SMOOTH_HARMONIC = 20  # the velocity's direction is judged on z low-passed at this multiple of the test's rate
+
+
+def motion_path(z: np.ndarray, fs: float, cycle_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(path, path velocity, smooth velocity) of the suspension from its measured displacement.
+
+    The displacement transducer's noise (0.05 mm) is a fifth of the friction's pre-sliding
+    length (about 0.25 mm) and, differentiated, larger than the slow run's velocity: fed as it is,
+    it would reverse the model's friction at random. Friction is rate-independent, so only the
+    path matters: between the reversals of the smoothed motion (zero-phase 4th-order Butterworth
+    at SMOOTH_HARMONIC × the test's rate) the rig moves one way, and the path is the isotonic
+    (monotone least-squares) fit of the measured z there. It keeps each reversal's true extreme,
+    which any low-pass would round off. The smooth velocity feeds the damper's force.
+    """
+    sos = signal.butter(4, min(SMOOTH_HARMONIC * cycle_hz, 0.4 * fs), fs=fs, output="sos")
+    v_smooth = np.gradient(signal.sosfiltfilt(sos, z), 1.0 / fs)
+    # the direction changes only when the smoothed motion clearly runs the other way (5 % of its
+    # peak speed): a hold keeps the direction it had, so its noise cannot fake reversals
+    threshold = 0.05 * np.max(np.abs(v_smooth))
+    rising = np.empty(z.size, bool)
+    up = bool(v_smooth[np.argmax(np.abs(v_smooth) > threshold)] > 0)
+    for k, vk in enumerate(v_smooth):
+        if (vk < -threshold and up) or (vk > threshold and not up):
+            up = not up
+        rising[k] = up
+    edges = np.flatnonzero(np.diff(rising)) + 1
+    path = np.empty_like(z)
+    for lo, hi in zip(np.r_[0, edges], np.r_[edges, z.size], strict=True):
+        path[lo:hi] = isotonic_regression(z[lo:hi], increasing=bool(rising[lo])).x
+    return path, np.gradient(path, 1.0 / fs), v_smooth
+
+
+def friction_model(p: seat.SeatParameters, z: np.ndarray, v_path: np.ndarray, v_smooth: np.ndarray,
+                   p_as: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """(load-cell force, friction force) [N] along the path z (velocity v_path), the damper at
+    v_smooth, the air spring at the measured pressure."""
+    out = seat.simulate_prescribed(p, z, fs, p.m, z_dot=v_path)
+    F_ff = out["F_ff"].to_numpy()
+    F = (air_spring_force(p_as, p.A_ef, p.delta_as, p.p0) + damper_force(v_smooth, p.d1, p.d2, p.d3, p.delta_d)
+         + F_ff + buffer_force(z, p.k_d1, p.k_d3, p.k_u1, p.k_u3, p.d_d, p.d_u))
+    return F, F_ff
+
+
+def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
+    """``prior`` carries the earlier stages' values (A_ef, δ_as, h0, d1-d3, δ_d)."""
+    runs = recs.find("friction", STAGE)
+    if len(runs) < 2:
+        raise IdentificationError(STAGE, "needs both friction runs (two rates); found one")
+    data = []
+    for r in runs:
+        fs = r.meta.sample_rate
+        z, v, v_smooth = motion_path(r.data["z"].to_numpy(), fs, float(r.meta.extra.get("frequency_hz", 1.0)))
+        data.append((z, v, v_smooth, r.data["p_as"].to_numpy(), r.data["F"].to_numpy(), fs))
+    scale = float(np.std(np.concatenate([d[4] for d in data])))
+
+    params = lmfit.Parameters()
+    params.add("k_ff", value=1e5, min=1e3, max=1e7)
+    params.add("s", value=3e3, min=10.0, max=1e6)  # β + γ
+    params.add("d", value=0.0, min=-1e6, max=1e6)  # β - γ
+    params.add("beta", expr="(s + d) / 2")
+    params.add("gamma", expr="(s - d) / 2")
+
+    def candidate(pars) -> seat.SeatParameters:
+        return prior.replace(k_ff=pars["k_ff"].value, beta=pars["beta"].value, gamma=pars["gamma"].value,
+                             reservoir=False)  # the characterisation rig tests the seat without its reservoir
+
+    def residual(pars):
+        p = candidate(pars)
+        return np.concatenate([(friction_model(p, z, v, vs, pa, fs)[0] - F) / scale for z, v, vs, pa, F, fs in data])
+
+    result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
+    check_fit(STAGE, result, ["k_ff", "s", "d"])
+    values, errors = {}, {}
+    for name in ("k_ff", "beta", "gamma"):
+        values[name] = float(result.params[name].value)
+        errors[name] = float(result.params[name].stderr or 0.0)
+    p = candidate(result.params)
+    F_sat = values["k_ff"] / (values["beta"] + values["gamma"])
+    # standard error of k_ff/s from the covariance of (k_ff, s)
+    i, j = result.var_names.index("k_ff"), result.var_names.index("s")
+    cov = result.covar if result.covar is not None else np.zeros((len(result.var_names),) * 2)
+    k, s = result.params["k_ff"].value, result.params["s"].value
+    grad = np.array([1 / s, -k / s**2])
+    sub = cov[np.ix_([i, j], [i, j])]
+    F_sat_err = float(np.sqrt(grad @ sub @ grad))
+
+    fits, windows = [], []
+    for (z, v, vs, pa, F, fs), r in zip(data, runs, strict=True):
+        F_model, F_ff = friction_model(p, z, v, vs, pa, fs)
+        reversal = _near_reversals(vs, fs, 0.15)
+        fits.append((r, F, F_model, F_ff, z))
+        windows.append(nrmse(F_model[reversal], F[reversal]))
+    goodness = {"nrmse": nrmse(np.concatenate([f[2] for f in fits]), np.concatenate([f[1] for f in fits])),
+                "nrmse_reversals": float(max(windows))}
+
+    def plot(fig):
+        for n, (r, F, F_model, _F_ff, z) in enumerate(fits):
+            ax = fig.add_subplot(1, len(fits), n + 1)
+            ax.plot((z - p.ride_height) * 1e3, F, ".", ms=1, label="measured")
+            ax.plot((z - p.ride_height) * 1e3, F_model, "-", lw=0.8, label="model")
+            ax.set_xlabel("z - ride height [mm]")
+            ax.set_ylabel("load-cell force [N]")
+            ax.set_title(f"run {r.meta.run} ({r.meta.extra.get('frequency_hz', '?')} Hz)")
+            ax.legend()
+
+    corr = correlations(result, ["k_ff", "s", "d"])
+    notes = [f"saturation force k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N",
+             "correlations of the fitted parameters (k_ff, s = β+γ, d = β-γ): "
+             + ", ".join(f"{a}-{b} {c:+.3f}" for (a, b), c in corr.items())]
+    return StageResult(STAGE, values, errors, lmfit.fit_report(result), goodness, [], correlations=corr,
+                       notes=notes, plot=plot)
+
+
+def _near_reversals(v: np.ndarray, fs: float, window_s: float) -> np.ndarray:
+    """Samples within ``window_s`` of a change of the direction of motion."""
+    moving = np.abs(v) > 0.2 * np.max(np.abs(v))
+    sign = np.sign(v) * moving
+    flips = np.flatnonzero(np.diff(sign[moving]) != 0)
+    idx = np.flatnonzero(moving)[flips]
+    mask = np.zeros(v.size, bool)
+    half = round(window_s * fs)
+    for i in idx:
+        mask[max(0, i - half):i + 2 * half] = True
+    return mask

@@ -1,0 +1,47 @@
+"""Throttle stage: the critical conductance C and critical pressure ratio b of eqs. 17-20 from
+the flow test (Fig. 9c): the air spring held at 8 bar, the reservoir raised slowly, both at wall
+temperature, the mass flow measured (positive into the air spring).
+"""
+
+from __future__ import annotations
+
+import lmfit
+import numpy as np
+
+import seat
+from identification.common import RecordingSet, StageResult, check_fit, correlations, nrmse
+from seat.forces import throttle_mass_flow
+
+STAGE = "throttle"
+
+
+def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
+    rec = recs.find("throttle", STAGE)[0]
+    p_as, p_add, mdot = (rec.data[c].to_numpy() for c in ("p_as", "p_add", "mdot"))
+    flowing = np.abs(p_as - p_add) > 0.02 * p_as  # leave out the last 2 %, where the flow vanishes
+
+    def law(p_as, p_add, C, b):
+        return throttle_mass_flow(p_as, p_add, base.T_w, base.T_w, C, b, base.rho_norm, base.T_norm, base.r_lam)
+
+    model = lmfit.Model(law, independent_vars=["p_as", "p_add"])
+    pars = model.make_params(C=dict(value=1e-8, min=1e-11, max=1e-5), b=dict(value=0.4, min=0.01, max=0.95))
+    # the flow meter's noise is 1 % of reading: weight each sample by 1/(0.01 |ṁ|)
+    weights = 1.0 / np.maximum(0.01 * np.abs(mdot[flowing]), 1e-6)
+    fit = model.fit(mdot[flowing], pars, p_as=p_as[flowing], p_add=p_add[flowing], weights=weights)
+    values, errors = check_fit(STAGE, fit, ["C", "b"])
+    model_all = law(p_as, p_add, values["C"], values["b"])
+
+    def plot(fig):
+        ax = fig.add_subplot(1, 1, 1)
+        dp = (p_as - p_add) / 1e5
+        ax.plot(dp, -mdot * 1e3, ".", ms=2, label="measured")
+        ax.plot(dp, -model_all * 1e3, "-", label="eqs. 17-20")
+        ax.set_xlabel("p_as - p_add [bar]")
+        ax.set_ylabel("mass flow into the reservoir [g/s]")
+        ax.legend()
+
+    subcritical = flowing & (p_add > values["b"] * p_as)
+    return StageResult(STAGE, values, errors, fit.fit_report(),
+                       {"nrmse": nrmse(model_all[flowing], mdot[flowing]),
+                        "nrmse_subcritical": nrmse(model_all[subcritical], mdot[subcritical])},
+                       [], correlations=correlations(fit, ["C", "b"]), plot=plot)

@@ -1,0 +1,173 @@
+"""``make identify``: the identification stages in order, and what they write.
+
+Stage order (each takes what the earlier ones identified):
+
+    geometry    δ_as, h0, δ_d           (slow stroke)
+    air_spring  A_ef, α_as              (slow triangle; compression and hold)
+    damper      d1, d2, d3              (damper alone, two sine runs)
+    friction    k_ff, β, γ              (two small triangles; needs air spring, damper)
+    buffers     k_d1, k_d3, k_u1, k_u3, d_d, d_u   (slow strokes; needs friction)
+    throttle    C, b                    (flow test)
+
+Output folder (default ``out/identification``): ``parameters.toml`` (a parameter file the other
+stages accept: every value in SI, each identified value with its standard error and stage, each
+other value with its source, and provenance), ``report.md`` and one figure per stage. The folder
+is written under a temporary name and renamed when every stage has succeeded; an earlier result
+is kept as ``<out>.previous``. A stage that fails stops the run with one line naming it, and no
+``parameters.toml`` is written.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import shutil
+from dataclasses import fields
+from importlib import metadata
+from pathlib import Path
+
+import seat
+from identification import air_spring, buffers, damper, friction, geometry, throttle
+from identification.common import IdentificationError, RecordingSet, StageResult, Timer
+from seat.parameters import NUMERIC, SeatParameters
+
+NOT_IDENTIFIED = {
+    "A_as": "Appendix A: wall surface of the air spring (only α_as·A_as is identifiable)",
+    "A_add": "Appendix A: wall surface of the reservoir",
+    "alpha_add": "Appendix A: no test of the paper excites the reservoir's heat transfer",
+    "V_add": "Appendix A: the reservoir's volume, from its drawing",
+    "m": "Appendix A: the load, a condition of each test rather than a seat parameter",
+    "m_s": "Appendix A: the suspension mass carried with the load, not separable in these tests",
+    "g": "physical constant (Appendix A)",
+    "p0": "Appendix A: atmospheric pressure",
+    "kappa": "physical constant of air (Appendix A)",
+    "R": "physical constant of air (Appendix A)",
+    "T_w": "Appendix A: wall temperature",
+    "rho_norm": "ISO 6358 standard conditions as Appendix A gives them",
+    "T_norm": "ISO 6358 standard conditions as Appendix A gives them",
+    "r_lam": "model choice, not in the paper (docs/model.md, departure 6)",
+}
+
+
+def run_stages(recs: RecordingSet, base: SeatParameters) -> tuple[SeatParameters, list[StageResult]]:
+    """Run every stage in order; the prior parameter set gathers what each identifies."""
+    prior = base
+    results: list[StageResult] = []
+    steps = [
+        lambda p: geometry.identify(recs),
+        lambda p: air_spring.identify(recs, p),
+        lambda p: damper.identify(recs),
+        lambda p: friction.identify(recs, p),
+        lambda p: buffers.identify(recs, p),
+        lambda p: throttle.identify(recs, p),
+    ]
+    for step in steps:
+        used_before = len(recs.used)
+        with Timer() as timer:
+            result = step(prior)
+        result.seconds = timer.seconds
+        result.inputs = recs.used[used_before:]
+        try:
+            prior = prior.replace(**result.values)
+        except seat.ParameterError as exc:
+            raise IdentificationError(result.stage, f"identified an unphysical set ({exc})") from None
+        results.append(result)
+    return prior.replace(name="identified"), results
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _version() -> str:
+    try:
+        return metadata.version("seat-rig")
+    except metadata.PackageNotFoundError:
+        text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text(encoding="utf-8")
+        line = next(ln for ln in text.splitlines() if ln.startswith("version"))
+        return line.split("=")[1].strip().strip('"')
+
+
+def parameters_toml(p: SeatParameters, results: list[StageResult]) -> str:
+    """The identified parameter file (read back by ``seat.load``)."""
+    units = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
+    stage_of = {name: r for r in results for name in r.values}
+    lines = ["# Identified by `make identify` (pipeline/identify.py); SI units throughout.",
+             "[seat]", f'name = "{p.name}"', f"reservoir = {'true' if p.reservoir else 'false'}", "",
+             "[parameters]"]
+    lines += [f"{n} = {getattr(p, n)!r}  # [{units[n]}]" for n in NUMERIC]
+    lines += ["", "[identified]  # value, standard error (1 sigma), stage"]
+    for name, r in stage_of.items():
+        lines.append(f'{name} = {{ value = {r.values[name]!r}, stderr = {r.stderr[name]!r}, stage = "{r.stage}" }}')
+    lines += ["", "[not_identified]  # value and where it comes from"]
+    for name in NUMERIC:
+        if name not in stage_of:
+            source = NOT_IDENTIFIED.get(name, "Appendix A")
+            lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = "{source}" }}')
+    lines += ["", "[provenance]", f'package = "seat-rig {_version()}"', "inputs = ["]
+    for path in sorted({path for r in results for path in r.inputs}):
+        lines.append(f'  {{ file = "{path.name}", sha256 = "{_sha256(path)}" }},')
+    lines += ["]", "stage_seconds = { " + ", ".join(f"{r.stage} = {r.seconds:.3f}" for r in results) + " }"]
+    return "\n".join(lines) + "\n"
+
+
+def report_md(p: SeatParameters, results: list[StageResult], recordings_dir: Path) -> str:
+    """The human-readable report: per stage its values, fit quality, notes and lmfit report."""
+    total = sum(r.seconds for r in results)
+    out = ["# Identification report", "",
+           f"Recordings: `{recordings_dir}`. Stages in order, {total:.1f} s in all. Values in SI; ± is one "
+           "standard error from the fit's covariance.", ""]
+    for r in results:
+        out += [f"## {r.stage} ({r.seconds:.2f} s)", "", "| parameter | value | standard error | relative |",
+                "|---|---|---|---|"]
+        for name, value in r.values.items():
+            err = r.stderr[name]
+            rel = f"{err / abs(value):.2e}" if value else "–"
+            out.append(f"| {name} | {value:.6g} | {err:.3g} | {rel} |")
+        out += ["", "Goodness of fit (NRMSE, relative to the measured range): "
+                + ", ".join(f"{k} {v:.4f}" for k, v in r.goodness.items()) + ".", ""]
+        out += [f"- {note}" for note in r.notes]
+        if r.notes:
+            out.append("")
+        out += [f"Inputs: {', '.join(path.name for path in r.inputs)}.", "",
+                f"![{r.stage}](figures/{r.stage}.png)", "", "```", r.report.strip(), "```", ""]
+    return "\n".join(out)
+
+
+def _figures(results: list[StageResult], folder: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder.mkdir(parents=True, exist_ok=True)
+    for r in results:
+        if r.plot is None:
+            continue
+        fig = plt.figure(figsize=(12, 4.5))
+        r.plot(fig)
+        fig.suptitle(f"{r.stage}: measured against model")
+        fig.tight_layout()
+        fig.savefig(folder / f"{r.stage}.png", dpi=90)
+        plt.close(fig)
+
+
+def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParameters | None = None,
+             figures: bool = True) -> tuple[SeatParameters, list[StageResult], Path]:
+    """Run every stage on ``recordings_dir`` and write ``out_dir``; returns the set, the stages, the folder."""
+    recordings_dir, out = Path(recordings_dir), Path(out_dir)
+    recs = RecordingSet(recordings_dir)
+    p, results = run_stages(recs, base or seat.modified())
+    tmp = out.with_name(out.name + ".partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    (tmp / "parameters.toml").write_text(parameters_toml(p, results), encoding="utf-8")
+    (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")
+    if figures:
+        _figures(results, tmp / "figures")
+    seat.load(tmp / "parameters.toml")  # what we wrote reads back as a valid parameter set
+    if out.exists():
+        previous = out.with_name(out.name + ".previous")
+        shutil.rmtree(previous, ignore_errors=True)
+        out.rename(previous)
+    tmp.rename(out)
+    return p, results, out
