@@ -131,6 +131,6 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
     goodness = {"nrmse_force": nrmse(fit_area.best_fit, F), "nrmse_pressure_slow": nrmse(p_model_slow, p_s),
                 "nrmse_pressure_relaxation": nrmse(p_model_relax, p_r),
                 "nrmse_pressure_relaxation_hold": nrmse(p_model_relax[hold], p_r[hold])}
-    return StageResult(STAGE, {"A_ef": A_ef, "alpha_as": alpha}, {"A_ef": errors["A_ef"], "alpha_as": e_relax["alpha_as"]},
-                       report, goodness, [], correlations=correlations(fit_relax, ["alpha_as", "air_mass"]),
-                       notes=notes, plot=plot)
+    stderr = {"A_ef": errors["A_ef"], "alpha_as": e_relax["alpha_as"]}
+    return StageResult(STAGE, {"A_ef": A_ef, "alpha_as": alpha}, stderr, report, goodness, [],
+                       correlations=correlations(fit_relax, ["alpha_as", "air_mass"]), notes=notes, plot=plot)

@@ -129,7 +129,7 @@ def _cmd_identify(args: argparse.Namespace) -> int:
         for _ in record_all(folder, progress=sys.stderr.isatty()):
             pass
     try:
-        p, results, out = identify(folder, args.out)
+        _, results, out = identify(folder, args.out)
     except IdentificationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
