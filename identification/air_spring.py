@@ -54,12 +54,14 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
     slow = recs.find("air_spring", STAGE)[0]
     relax = recs.find("air_spring_relaxation", STAGE)[0]
     p0 = base.p0
-    # eq. 3 in the air spring's own coordinate, with a load-cell offset F_0
-    area = lmfit.Model(lambda gauge, A_ef, F_0: A_ef * gauge + F_0, independent_vars=["gauge"])
+    # eq. 3 in the air spring's own coordinate, p - p0 = (F - F_0)/A_ef, F_0 a load-cell offset. The
+    # force is the regressor: relative to its swing its noise is a quarter of the pressure's, so
+    # the regression dilution of the slope (σ²/variance of the regressor) stays below its error
+    area = lmfit.Model(lambda F, A_ef, F_0: (F - F_0) / A_ef, independent_vars=["F"])
     gauge = slow.data["p_as"].to_numpy() - p0
     F = slow.data["F"].to_numpy()
-    fit_area = area.fit(F, area.make_params(A_ef=dict(value=5e-3, min=1e-4, max=0.1), F_0=dict(value=0.0)),
-                        gauge=gauge)
+    fit_area = area.fit(gauge, area.make_params(A_ef=dict(value=5e-3, min=1e-4, max=0.1), F_0=dict(value=0.0)),
+                        F=F)
     (values, errors) = check_fit(STAGE, fit_area, ["A_ef"])
     A_ef = values["A_ef"]
 
@@ -105,7 +107,7 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
     def plot(fig):
         ax = fig.add_subplot(1, 3, 1)
         ax.plot(h_s * 1e3, F, ".", ms=1, label="measured")
-        ax.plot(h_s * 1e3, A_ef * gauge + fit_area.params["F_0"].value, "-", label="A_ef (p - p0)")
+        ax.plot(h_s * 1e3, A_ef * gauge + fit_area.params["F_0"].value, "-", label="A_ef (p - p0) + F_0")
         ax.set_xlabel("air-spring height h_as [mm]")
         ax.set_ylabel("force F [N]")
         ax.legend()
@@ -128,7 +130,8 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
                           f"relaxation (eq. 4):\n{lmfit.fit_report(fit_relax)}",
                           f"slow triangle, α_as fixed (eqs. 4-6):\n{lmfit.fit_report(fit_slow)}",
                           f"slow triangle, α_as free:\n{lmfit.fit_report(fit_free)}"])
-    goodness = {"nrmse_force": nrmse(fit_area.best_fit, F), "nrmse_pressure_slow": nrmse(p_model_slow, p_s),
+    goodness = {"nrmse_force": nrmse(A_ef * gauge + fit_area.params["F_0"].value, F),
+                "nrmse_pressure_slow": nrmse(p_model_slow, p_s),
                 "nrmse_pressure_relaxation": nrmse(p_model_relax, p_r),
                 "nrmse_pressure_relaxation_hold": nrmse(p_model_relax[hold], p_r[hold])}
     stderr = {"A_ef": errors["A_ef"], "alpha_as": e_relax["alpha_as"]}

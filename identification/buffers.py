@@ -34,7 +34,8 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
         # everything but the buffers, from the recorded pressure and the earlier stages
         no_buffers = prior.replace(k_d1=0.0, k_d3=0.0, k_u1=0.0, k_u3=0.0, reservoir=False)
         F_rest = friction_model(no_buffers, z, v, v_smooth, r.data["p_as"].to_numpy(), fs)[0]
-        data.append((z_meas, r.data["F"].to_numpy() - F_rest, r))
+        # the path, not the raw reading, in the buffers' law: its noise would dilute the stiffnesses
+        data.append((z, r.data["F"].to_numpy() - F_rest, r))
     z_all = np.concatenate([d[0] for d in data])
     if z_all.min() >= prior.d_d or z_all.max() <= prior.d_u:
         raise IdentificationError(STAGE, "the strokes do not reach both buffers (below d_d and above d_u "

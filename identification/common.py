@@ -41,6 +41,8 @@ class StageResult:
 
 def nrmse(model: np.ndarray, measured: np.ndarray) -> float:
     """Root-mean-square error relative to the measured signal's range."""
+    if measured.size == 0:
+        return math.nan
     span = float(np.ptp(measured))
     return float(np.sqrt(np.mean((model - measured) ** 2)) / span) if span > 0 else math.inf
 
@@ -80,8 +82,10 @@ class RecordingSet:
 
 
 def check_fit(stage: str, result: lmfit.minimizer.MinimizerResult | lmfit.model.ModelResult,
-              names: list[str]) -> tuple[dict[str, float], dict[str, float]]:
-    """Values and standard errors of ``names``; refuse a fit that failed, sits on a bound, or has no errors."""
+              names: list[str], may_be_zero: tuple[str, ...] = ()) -> tuple[dict[str, float], dict[str, float]]:
+    """Values and standard errors of ``names``; refuse a fit that failed, sits on a bound, has no
+    errors, or leaves a parameter undetermined (standard error over half its value, except for
+    those in ``may_be_zero``, whose value may lie at zero)."""
     if not result.success:
         raise IdentificationError(stage, f"the fit did not converge ({result.message}); check the recording")
     values, errors = {}, {}
@@ -99,6 +103,9 @@ def check_fit(stage: str, result: lmfit.minimizer.MinimizerResult | lmfit.model.
         if par.stderr is None or not math.isfinite(par.stderr) or par.stderr < 0:
             raise IdentificationError(stage, f"the standard error of {name} cannot be estimated "
                                              "(the recording may not excite it)")
+        if name not in may_be_zero and par.stderr > 0.5 * abs(par.value):
+            raise IdentificationError(stage, f"{name} is not determined by the recording ({par.value:.4g} ± "
+                                             f"{par.stderr:.2g}); check that the test moved what it should")
         values[name], errors[name] = float(par.value), float(par.stderr)
     return values, errors
 

@@ -10,9 +10,12 @@ k_ff, s = β + γ and d = β - γ; β and γ follow, with their standard errors 
 
 from __future__ import annotations
 
+import itertools
+
 import lmfit
 import numpy as np
 from scipy import signal
+from scipy.interpolate import PchipInterpolator
 from scipy.optimize import isotonic_regression
 
 import seat
@@ -21,10 +24,11 @@ from seat.forces import air_spring_force, buffer_force, damper_force
 
 STAGE = "friction"
 SMOOTH_HARMONIC = 20  # the velocity's direction is judged on z low-passed at this multiple of the test's rate
+DAMPER_HZ = 100.0  # the damper's velocity: the path low-passed here (keeps the reversals' 20 ms rounding)
 
 
 def motion_path(z: np.ndarray, fs: float, cycle_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(path, path velocity, smooth velocity) of the suspension from its measured displacement.
+    """(path, path velocity, damper velocity) of the suspension from its measured displacement.
 
     The displacement transducer's noise (0.05 mm) is a fifth of the friction's pre-sliding
     length (about 0.25 mm) and, differentiated, larger than the slow run's velocity: fed as it is,
@@ -32,10 +36,13 @@ def motion_path(z: np.ndarray, fs: float, cycle_hz: float) -> tuple[np.ndarray, 
     path matters: between the reversals of the smoothed motion (zero-phase 4th-order Butterworth
     at SMOOTH_HARMONIC × the test's rate) the rig moves one way, and the path is the isotonic
     (monotone least-squares) fit of the measured z there. It keeps each reversal's true extreme,
-    which any low-pass would round off. The smooth velocity feeds the damper's force.
+    which any low-pass would round off. The damper's velocity is the path's, low-passed at
+    DAMPER_HZ: light enough to keep the 20 ms rounding of the reversals
+    (a heavier low-pass shifts the damper's force by up to 2 N there), heavy enough for the noise.
     """
     sos = signal.butter(4, min(SMOOTH_HARMONIC * cycle_hz, 0.4 * fs), fs=fs, output="sos")
-    v_smooth = np.gradient(signal.sosfiltfilt(sos, z), 1.0 / fs)
+    z_smooth = signal.sosfiltfilt(sos, z)
+    v_smooth = np.gradient(z_smooth, 1.0 / fs)
     # the direction changes only when the smoothed motion clearly runs the other way (5 % of its
     # peak speed): a hold keeps the direction it had, so its noise cannot fake reversals
     threshold = 0.05 * np.max(np.abs(v_smooth))
@@ -46,16 +53,33 @@ def motion_path(z: np.ndarray, fs: float, cycle_hz: float) -> tuple[np.ndarray, 
             up = not up
         rising[k] = up
     edges = np.flatnonzero(np.diff(rising)) + 1
+    # each reversal sits at the extreme of the smoothed z near where its velocity passes the
+    # threshold (a zero-phase filter keeps a symmetric reversal's extreme in place)
+    w = max(1, round(fs / (SMOOTH_HARMONIC * cycle_hz)))
+    refined = []
+    for e in edges:
+        lo, hi = max(0, e - w), min(z.size, e + w)
+        window = z_smooth[lo:hi]
+        refined.append(lo + int(np.argmax(window) if rising[e - 1] else np.argmin(window)) + 1)
+    bounds = np.r_[0, np.clip(refined, 1, z.size - 1), z.size]
     path = np.empty_like(z)
-    for lo, hi in zip(np.r_[0, edges], np.r_[edges, z.size], strict=True):
-        path[lo:hi] = isotonic_regression(z[lo:hi], increasing=bool(rising[lo])).x
-    return path, np.gradient(path, 1.0 / fs), v_smooth
+    up = bool(rising[0])
+    for lo, hi in itertools.pairwise(bounds):
+        if hi > lo:
+            path[lo:hi] = isotonic_regression(z[lo:hi], increasing=up).x
+        up = not up
+    # monotone (Fritsch-Carlson) slopes, so that the simulator's Hermite interpolation between
+    # samples adds no reversals of its own where the path has flat steps
+    t = np.arange(z.size) / fs
+    damper_sos = signal.butter(4, min(DAMPER_HZ, 0.4 * fs), fs=fs, output="sos")
+    v_damper = np.gradient(signal.sosfiltfilt(damper_sos, path), 1.0 / fs)
+    return path, PchipInterpolator(t, path).derivative()(t), v_damper
 
 
 def friction_model(p: seat.SeatParameters, z: np.ndarray, v_path: np.ndarray, v_smooth: np.ndarray,
                    p_as: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
-    """(load-cell force, friction force) [N] along the path z (velocity v_path), the damper at
-    v_smooth, the air spring at the measured pressure."""
+    """(load-cell force, friction force) [N] along the path z with velocity v_path, the air spring
+    at the measured pressure, the damper at the smoothed velocity."""
     out = seat.simulate_prescribed(p, z, fs, p.m, z_dot=v_path)
     F_ff = out["F_ff"].to_numpy()
     F = (air_spring_force(p_as, p.A_ef, p.delta_as, p.p0) + damper_force(v_smooth, p.d1, p.d2, p.d3, p.delta_d)
@@ -91,7 +115,7 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
         return np.concatenate([(friction_model(p, z, v, vs, pa, fs)[0] - F) / scale for z, v, vs, pa, F, fs in data])
 
     result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
-    check_fit(STAGE, result, ["k_ff", "s", "d"])
+    check_fit(STAGE, result, ["k_ff", "s", "d"], may_be_zero=("d",))
     values, errors = {}, {}
     for name in ("k_ff", "beta", "gamma"):
         values[name] = float(result.params[name].value)

@@ -13,8 +13,9 @@ Output folder (default ``out/identification``): ``parameters.toml`` (a parameter
 stages accept: every value in SI, each identified value with its standard error and stage, each
 other value with its source, and provenance), ``report.md`` and one figure per stage. The folder
 is written under a temporary name and renamed when every stage has succeeded; an earlier result
-is kept as ``<out>.previous``. A stage that fails stops the run with one line naming it, and no
-``parameters.toml`` is written.
+is kept as ``<out>.previous``. A stage that fails stops the run with one line naming it; the
+folder then holds only ``failed.txt`` with that line (the earlier result moved to
+``<out>.previous``), so nothing in it looks like a complete identification.
 """
 
 from __future__ import annotations
@@ -155,8 +156,14 @@ def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParamete
              figures: bool = True) -> tuple[SeatParameters, list[StageResult], Path]:
     """Run every stage on ``recordings_dir`` and write ``out_dir``; returns the set, the stages, the folder."""
     recordings_dir, out = Path(recordings_dir), Path(out_dir)
-    recs = RecordingSet(recordings_dir)
-    p, results = run_stages(recs, base or seat.modified())
+    try:
+        recs = RecordingSet(recordings_dir)
+        p, results = run_stages(recs, base or seat.modified())
+    except IdentificationError as exc:
+        _keep_previous(out)
+        out.mkdir(parents=True)
+        (out / "failed.txt").write_text(f"{exc}\n", encoding="utf-8")
+        raise
     tmp = out.with_name(out.name + ".partial")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
@@ -165,9 +172,14 @@ def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParamete
     if figures:
         _figures(results, tmp / "figures")
     seat.load(tmp / "parameters.toml")  # what we wrote reads back as a valid parameter set
+    _keep_previous(out)
+    tmp.rename(out)
+    return p, results, out
+
+
+def _keep_previous(out: Path) -> None:
+    """Move an earlier result aside to ``<out>.previous`` (replacing an older one there)."""
     if out.exists():
         previous = out.with_name(out.name + ".previous")
         shutil.rmtree(previous, ignore_errors=True)
         out.rename(previous)
-    tmp.rename(out)
-    return p, results, out

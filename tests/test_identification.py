@@ -1,0 +1,161 @@
+"""Identification on the virtual rig: accuracy against the plant's truth, outputs, and failures."""
+
+from __future__ import annotations
+
+import hashlib
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import recordings
+import seat
+from pipeline.identify import identify
+from recordings.virtual_rig import RigConfig, Truth, plan, record
+
+ROOT = Path(__file__).resolve().parents[1]
+IDENTIFIED = ["delta_as", "h0", "delta_d", "A_ef", "alpha_as", "d1", "d2", "d3", "k_ff", "beta", "gamma",
+              "k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u", "C", "b"]
+LOOSE = {"k_d1": 0.10, "k_u1": 0.10}  # the issue's tolerances: 2 %, the buffers' linear terms 10 %
+
+
+def characterisation(folder: Path, truth: Truth, config: RigConfig) -> Path:
+    """Every characterisation run of the virtual rig (no shaker runs: identification needs none)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for run in plan(config):
+        if run.kind not in ("shaker", "damping"):
+            meta, data = record(run, truth, config)
+            recordings.write(folder / f"{run.name}.mcap", meta, data)
+    return folder
+
+
+def moved_truth() -> seat.SeatParameters:
+    """A second seat: every identified value of Appendix A moved by up to ±20 % (fixed, not random)."""
+    p = seat.modified()
+    factors = dict(zip(IDENTIFIED, [1.1, 0.85, 1.15, 0.9, 1.2, 1.12, 0.8, 0.9, 1.18, 0.88, 1.1, 1.2, 0.85,
+                                    0.9, 1.15, 1.05, 0.97, 0.82, 1.16], strict=True))
+    return p.replace(**{k: getattr(p, k) * f for k, f in factors.items()})
+
+
+@pytest.fixture(scope="module")
+def ideal_run(tmp_path_factory):
+    folder = characterisation(tmp_path_factory.mktemp("ideal"), Truth.from_modified(seat.modified()),
+                              RigConfig.ideal())
+    out = tmp_path_factory.mktemp("out") / "identification"
+    p, results, _ = identify(folder, out)
+    return folder, out, p, results
+
+
+@pytest.mark.parametrize("which", ["appendix_a", "moved"])
+def test_effects_off_recovers_the_truth(which, ideal_run, tmp_path):
+    if which == "appendix_a":
+        truth, p = seat.modified(), ideal_run[2]
+    else:
+        truth = moved_truth()
+        folder = characterisation(tmp_path / "rec", Truth.from_modified(truth), RigConfig.ideal())
+        p = identify(folder, tmp_path / "out", figures=False)[0]
+    for name in IDENTIFIED:
+        tol = LOOSE.get(name, 0.02)
+        assert getattr(p, name) == pytest.approx(getattr(truth, name), rel=tol), name
+    assert p.friction_saturation == pytest.approx(truth.friction_saturation, rel=0.01)
+
+
+def test_outputs_are_complete_and_read_back(ideal_run):
+    folder, out, p, results = ideal_run
+    assert seat.load(out / "parameters.toml") == p
+    table = tomllib.loads((out / "parameters.toml").read_text())
+    assert set(table["identified"]) == set(IDENTIFIED)
+    for name, entry in table["identified"].items():
+        assert entry["stderr"] >= 0 and entry["stage"] in {r.stage for r in results}, name
+    others = set(seat.parameters.NUMERIC) - set(IDENTIFIED)
+    assert set(table["not_identified"]) == others
+    assert all(entry["source"] for entry in table["not_identified"].values())
+    for entry in table["provenance"]["inputs"]:
+        assert hashlib.sha256((folder / entry["file"]).read_bytes()).hexdigest() == entry["sha256"]
+    assert table["provenance"]["package"].startswith("seat-rig ")
+    report = (out / "report.md").read_text()
+    for r in results:
+        assert f"## {r.stage} (" in report and (out / "figures" / f"{r.stage}.png").stat().st_size > 10_000
+
+
+def test_realistic_plant_fits_the_informative_windows(tmp_path):
+    """Effects on (noise, offsets, anti-alias, 16 bits, shear inertia): the fits still follow the
+    recordings where they are informative: buffer contact, friction reversals, the flow curve."""
+    folder = characterisation(tmp_path / "rec", Truth.from_modified(seat.modified()), RigConfig(seed=3))
+    _, results, _ = identify(folder, tmp_path / "out", figures=False)
+    goodness = {r.stage: r.goodness for r in results}
+    assert goodness["buffers"]["nrmse_contact"] < 0.10
+    assert goodness["friction"]["nrmse_reversals"] < 0.10
+    assert goodness["throttle"]["nrmse_subcritical"] < 0.10
+    assert goodness["air_spring"]["nrmse_pressure_relaxation_hold"] < 0.10
+    assert goodness["damper"]["nrmse_fast_half"] < 0.10
+
+
+def _cli(folder: Path, out: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "pipeline", "identify", "--recordings", str(folder), "--out",
+                           str(out)], cwd=ROOT, capture_output=True, text=True, check=False)
+
+
+def _copy(src: Path, dst: Path) -> Path:
+    dst.mkdir()
+    for f in src.glob("*.mcap"):
+        (dst / f.name).write_bytes(f.read_bytes())
+    return dst
+
+
+def _expect_failure(folder: Path, out: Path, *fragments: str) -> None:
+    res = _cli(folder, out)
+    assert res.returncode == 2, res.stdout
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in res.stderr
+    for fragment in fragments:
+        assert fragment in lines[0]
+    assert not (out / "parameters.toml").exists()
+    assert (out / "failed.txt").read_text().strip() in lines[0]
+
+
+def test_missing_recording_fails_naming_the_stage(ideal_run, tmp_path):
+    folder = _copy(ideal_run[0], tmp_path / "rec")
+    (folder / "friction_0.1Hz.mcap").unlink()
+    out = tmp_path / "out"
+    (out).mkdir()
+    (out / "parameters.toml").write_text("# an earlier result\n")
+    _expect_failure(folder, out, "stage friction", "needs both friction runs")
+    assert (tmp_path / "out.previous" / "parameters.toml").read_text() == "# an earlier result\n"
+
+
+def test_wrong_recording_fails_naming_the_stage(ideal_run, tmp_path):
+    folder = _copy(ideal_run[0], tmp_path / "rec")
+    rec = recordings.read(folder / "damper_25mm.mcap")
+    data = rec.data.drop(columns=["F_d"])
+    data.attrs["units"] = {k: v for k, v in rec.units.items() if k != "F_d"}
+    recordings.write(folder / "damper_25mm.mcap", rec.meta, data, overwrite=True)
+    _expect_failure(folder, tmp_path / "out", "stage damper", "channel 'F_d' required by a damper test is missing")
+
+
+def test_fit_on_a_bound_fails(ideal_run, tmp_path):
+    folder = _copy(ideal_run[0], tmp_path / "rec")
+    rec = recordings.read(folder / "throttle.mcap")
+    data = rec.data.copy()
+    data["mdot"] = np.where(data["p_add"] < data["p_as"], -1e-9, 0.0)  # a throttle that barely flows
+    data.attrs["units"] = rec.units
+    recordings.write(folder / "throttle.mcap", rec.meta, data, overwrite=True)
+    _expect_failure(folder, tmp_path / "out", "stage throttle", "ended on its bound")
+
+
+def test_unexcited_parameter_fails(ideal_run, tmp_path):
+    folder = _copy(ideal_run[0], tmp_path / "rec")
+    rec = recordings.read(folder / "geometry.mcap")
+    data = rec.data.copy()
+    data["z"] = 0.134  # the stroke never happened: the ratio cannot be estimated
+    data["h_as"] = 0.0885 + np.random.default_rng(0).normal(0, 5e-5, len(data))
+    data.attrs["units"] = rec.units
+    recordings.write(folder / "geometry.mcap", rec.meta, data, overwrite=True)
+    _expect_failure(folder, tmp_path / "out", "stage geometry")
+
+
+def test_no_recordings_folder(tmp_path):
+    _expect_failure(tmp_path / "nowhere", tmp_path / "out", "is not a folder of recordings")
