@@ -90,7 +90,9 @@ def check_fit(stage: str, result: lmfit.minimizer.MinimizerResult | lmfit.model.
         raise IdentificationError(stage, f"the fit did not converge ({result.message}); check the recording")
     values, errors = {}, {}
     # noise-free data (the ideal virtual rig) fits exactly and leaves nothing to estimate errors from
-    exact = result.chisqr <= 1e-18 * max(result.ndata, 1)
+    data = getattr(result, "data", None)  # ModelResult: residuals in the data's unit; minimize: scaled to ~1
+    scale = float(np.ptp(data)) if data is not None and np.size(data) else 1.0
+    exact = math.sqrt(result.chisqr / max(result.ndata, 1)) <= 1e-9 * scale
     for name in names:
         par = result.params[name]
         span = par.max - par.min
