@@ -1,13 +1,13 @@
 """Damper stage: d1, d2, d3 of eq. 7 from force against velocity in the damper's own coordinate
 (§3.4, Fig. 4). Both sine runs (±12.5 mm as the paper, ±25 mm to cover the shaker runs'
-velocities) are fitted together: F_d = -(d1 u + d2 u² + d3 u³) + F_0, u the damper velocity.
+velocities) are fitted together: F_d = -(d1 u + d2 u² + d3 u³) + F_0, u the damper velocity,
+of a sine fitted jointly to the measured stroke and velocity.
 """
 
 from __future__ import annotations
 
 import lmfit
 import numpy as np
-from scipy import signal
 
 from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
 
@@ -18,27 +18,71 @@ def _eq7(u, d1, d2, d3, F_0):
     return -(d1 * u + d2 * u**2 + d3 * u**3) + F_0
 
 
-def _smooth_velocity(rec) -> np.ndarray:
-    """The measured damper velocity, zero-phase low-passed at 20 × the sine's frequency.
+def _steady(rec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[float, float, float, float]]:
+    """(t, s_d, v_d, F_d) over the run's steady cycles, and a first sine fitted to the stroke.
 
-    The rig drives a sine, which passes unchanged; the velocity sensor's noise, in the regressor,
-    would otherwise dilute the fitted coefficients by σ²/variance (about 2e-4 here).
+    The first and last cycle, where a rig fades its sine in and out, are left out.
     """
-    fs = rec.meta.sample_rate
-    f = float(rec.meta.extra.get("frequency_hz", 1.67))
-    sos = signal.butter(4, min(20 * f, 0.4 * fs), fs=fs, output="sos")
-    return signal.sosfiltfilt(sos, rec.data["v_d"].to_numpy())
+    f0 = float(rec.meta.extra.get("frequency_hz", 1.67))
+    t = rec.data.index.to_numpy()
+    steady = (t > t[0] + 1.0 / f0) & (t < t[-1] - 1.0 / f0)
+    ts, s = t[steady], rec.data["s_d"].to_numpy()[steady]
+    X = np.column_stack([np.sin(2 * np.pi * f0 * ts), np.cos(2 * np.pi * f0 * ts), np.ones_like(ts)])
+    a, b, c = np.linalg.lstsq(X, s, rcond=None)[0]
+    return (ts, s, rec.data["v_d"].to_numpy()[steady], rec.data["F_d"].to_numpy()[steady],
+            (float(np.hypot(a, b)), f0, float(np.arctan2(b, a)), float(c)))
+
+
+def _noise(x: np.ndarray, model: np.ndarray) -> float:
+    """A channel's noise, from a fit's residual (floored for noise-free records)."""
+    return max(float(np.std(x - model)), 1e-12 * float(np.ptp(x)))
 
 
 def identify(recs: RecordingSet) -> StageResult:
     runs = recs.find("damper", STAGE)
-    u = np.concatenate([_smooth_velocity(r) for r in runs])
-    F = np.concatenate([r.data["F_d"].to_numpy() for r in runs])
-    model = lmfit.Model(_eq7, independent_vars=["u"])
-    pars = model.make_params(d1=dict(value=5e3, min=0.0, max=1e6), d2=dict(value=0.0, min=-1e7, max=1e7),
-                             d3=dict(value=1e5, min=0.0, max=1e8), F_0=dict(value=0.0))
-    fit = model.fit(F, pars, u=u)
+    data = [_steady(r) for r in runs]
+    # One fit of everything the runs measured: each run's sine (amplitude, frequency, phase,
+    # offset) against its stroke and velocity, and eq. 7 against its force at the sine's velocity.
+    # The motion's own uncertainty then reaches the coefficients' standard errors, and the
+    # velocity sensor's noise stays out of the regressor (where it would bias them).
+    params = lmfit.Parameters()
+    params.add("d1", value=5e3, min=0.0, max=1e6)
+    params.add("d2", value=0.0, min=-1e7, max=1e7)
+    params.add("d3", value=1e5, min=0.0, max=1e8)
+    params.add("F_0", value=0.0)
+    for n, (_, _, _, _, (A, f, phi, c)) in enumerate(data):
+        params.add(f"A{n}", value=A, min=0.0)
+        params.add(f"f{n}", value=f, min=0.5 * f, max=2 * f)
+        params.add(f"phi{n}", value=phi)
+        params.add(f"c{n}", value=c)
+
+    def motion(pars, n, t):
+        A, f, phi, c = (pars[f"{k}{n}"].value for k in ("A", "f", "phi", "c"))
+        w = 2 * np.pi * f
+        return A * np.sin(w * t + phi) + c, A * w * np.cos(w * t + phi)
+
+    def force(pars, u):
+        return _eq7(u, pars["d1"].value, pars["d2"].value, pars["d3"].value, pars["F_0"].value)
+
+    # noise of each channel from a first look: the linear sine fit, and eq. 7 at its velocity
+    sigma = []
+    for n, (t, s, v, F, _) in enumerate(data):
+        s_m, v_m = motion(params, n, t)
+        first = lmfit.Model(_eq7, independent_vars=["u"]).fit(F, params, u=v_m)
+        sigma.append((_noise(s, s_m), _noise(v, v_m), _noise(F, first.best_fit)))
+
+    def residual(pars):
+        parts = []
+        for n, ((t, s, v, F, _), (ss, sv, sF)) in enumerate(zip(data, sigma, strict=True)):
+            s_m, v_m = motion(pars, n, t)
+            parts += [(s - s_m) / ss, (v - v_m) / sv, (F - force(pars, v_m)) / sF]
+        return np.concatenate(parts)
+
+    fit = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
     values, errors = check_fit(STAGE, fit, ["d1", "d2", "d3"], may_be_zero=("d2",))
+    u = np.concatenate([motion(fit.params, n, t)[1] for n, (t, *_rest) in enumerate(data)])
+    F = np.concatenate([d[3] for d in data])
+    best = force(fit.params, u)
     if values["d2"] ** 2 >= 4 * values["d1"] * values["d3"]:
         raise IdentificationError(STAGE, "the fitted polynomial has d2² >= 4·d1·d3 and would feed energy in; "
                                   "check the damper recordings' velocity range and sign")
@@ -46,15 +90,14 @@ def identify(recs: RecordingSet) -> StageResult:
 
     def plot(fig):
         ax = fig.add_subplot(1, 1, 1)
-        for r in runs:
-            ax.plot(_smooth_velocity(r), r.data["F_d"], ".", ms=1, label=f"measured, run {r.meta.run}")
+        for n, (r, (t, _s, _v, F_run, _)) in enumerate(zip(runs, data, strict=True)):
+            ax.plot(motion(fit.params, n, t)[1], F_run, ".", ms=1, label=f"measured, run {r.meta.run}")
         grid = np.linspace(u.min(), u.max(), 400)
-        ax.plot(grid, _eq7(grid, **{k: fit.params[k].value for k in ("d1", "d2", "d3", "F_0")}), "k-",
-                label="eq. 7")
+        ax.plot(grid, force(fit.params, grid), "k-", label="eq. 7")
         ax.set_xlabel("damper velocity u [m/s]")
         ax.set_ylabel("damper force F_d [N]")
         ax.legend()
 
-    return StageResult(STAGE, values, errors, fit.fit_report(),
-                       {"nrmse": nrmse(fit.best_fit, F), "nrmse_fast_half": nrmse(fit.best_fit[fast], F[fast])},
+    return StageResult(STAGE, values, errors, lmfit.fit_report(fit),
+                       {"nrmse": nrmse(best, F), "nrmse_fast_half": nrmse(best[fast], F[fast])},
                        [], correlations=correlations(fit, ["d1", "d2", "d3"]), plot=plot)

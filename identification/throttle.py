@@ -25,9 +25,12 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
 
     model = lmfit.Model(law, independent_vars=["p_as", "p_add"])
     pars = model.make_params(C=dict(value=1e-8, min=1e-11, max=1e-5), b=dict(value=0.4, min=0.01, max=0.95))
-    # the flow meter's noise is 1 % of reading: weight each sample by 1/(0.01 |ṁ|)
-    weights = 1.0 / np.maximum(0.01 * np.abs(mdot[flowing]), 1e-6)
+    # the flow meter's noise is 1 % of reading: weight each sample by 1/|ṁ|, first the measured
+    # one, then (so that the weights do not follow the noise) the first fit's prediction
+    weights = 1.0 / np.maximum(np.abs(mdot[flowing]), 1e-12)
     fit = model.fit(mdot[flowing], pars, p_as=p_as[flowing], p_add=p_add[flowing], weights=weights)
+    weights = 1.0 / np.maximum(np.abs(fit.best_fit), 1e-12)
+    fit = model.fit(mdot[flowing], fit.params, p_as=p_as[flowing], p_add=p_add[flowing], weights=weights)
     values, errors = check_fit(STAGE, fit, ["C", "b"])
     model_all = law(p_as, p_add, values["C"], values["b"])
 

@@ -140,13 +140,18 @@ def _through(points: list[float], speed: float, rate: float, hold: float = 2.0,
     return np.concatenate(xs)
 
 
-def _faded_sine(amplitude: float, f: float, cycles: int, rate: float) -> np.ndarray:
-    """A sine of ``cycles`` full cycles, faded in and out over one extra cycle each."""
+def _faded_sine(amplitude: float, f: float, cycles: int, rate: float) -> tuple[np.ndarray, np.ndarray]:
+    """A sine of ``cycles`` full cycles, faded in and out over one extra cycle each, and its
+    exact derivative."""
     t = _time((cycles + 2) / f, rate)
     T = 1 / f
-    env = np.clip(np.minimum(t / T, (t[-1] - t) / T), 0, 1)
-    env = 0.5 - 0.5 * np.cos(np.pi * env)
-    return amplitude * env * np.sin(2 * np.pi * f * t)
+    x = np.minimum(t / T, (t[-1] - t) / T)
+    ramp = (x > 0) & (x < 1)
+    env = np.where(x >= 1, 1.0, 0.5 - 0.5 * np.cos(np.pi * np.clip(x, 0, 1)))
+    dx = np.where(t / T < (t[-1] - t) / T, 1 / T, -1 / T)
+    d_env = np.where(ramp, 0.5 * np.pi * np.sin(np.pi * np.clip(x, 0, 1)) * dx, 0.0)
+    w = 2 * np.pi * f
+    return amplitude * env * np.sin(w * t), amplitude * (d_env * np.sin(w * t) + env * w * np.cos(w * t))
 
 
 # --- plants, one per test kind: true signals at the plant rate --------------------------------
@@ -209,8 +214,7 @@ def _relaxation(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> 
 def _damper(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> dict[str, np.ndarray]:
     p = truth.conventional
     f = run.figures
-    s = _faded_sine(f["amplitude_m"], f["frequency_hz"], int(f["cycles"]), rate)
-    v = np.gradient(s, 1 / rate)
+    s, v = _faded_sine(f["amplitude_m"], f["frequency_hz"], int(f["cycles"]), rate)
     # eq. 7 in the damper's own coordinate: the force on its upper eye, velocity u = v
     F = damper_force(v, p.d1, p.d2, p.d3, 1.0)
     return {"F_d": F, "v_d": v, "s_d": s}
