@@ -1,0 +1,56 @@
+"""Identification's accuracy and the honesty of its standard errors, over noise seeds.
+
+``python -m bench.identification_coverage [SEEDS]`` plays the characterisation tests on the
+virtual rig (Appendix A truth) for each seed and identifies them, twice: with sensor noise only
+(every other effect off: the coverage of the ±1.96·stderr intervals), and with every effect on
+(the accuracy band of docs/identification.md). About 10 s a seed on this machine.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+import recordings
+import seat
+from identification.common import RecordingSet
+from pipeline.identify import run_stages
+from recordings.sensors import SensorEffects
+from recordings.virtual_rig import RigConfig, Truth, plan, record
+
+
+def identify_seed(config: RigConfig, truth: Truth) -> dict[str, tuple[float, float]]:
+    with tempfile.TemporaryDirectory() as tmp:
+        for run in plan(config):
+            if run.kind not in ("shaker", "damping"):
+                meta, data = record(run, truth, config)
+                recordings.write(Path(tmp) / f"{run.name}.mcap", meta, data)
+        p, results = run_stages(RecordingSet(tmp), seat.modified())
+    out = {k: (v, r.stderr[k]) for r in results for k, v in r.values.items()}
+    out["F_sat"] = (p.friction_saturation, float("nan"))
+    return out
+
+
+def main(seeds: int = 20) -> None:
+    truth = Truth.from_modified(seat.modified())
+    t = truth.modified.as_dict() | {"F_sat": truth.modified.friction_saturation}
+    noise_only = [identify_seed(replace(RigConfig.ideal(seed=s), sensors=SensorEffects(False, False, True, False)),
+                                truth) for s in range(seeds)]
+    everything = [identify_seed(RigConfig(seed=s), truth) for s in range(seeds)]
+    print(f"{seeds} seeds; noise only: coverage of ±1.96 stderr, relative bias and spread, mean relative stderr; "
+          "all effects on: largest relative error")
+    for name in noise_only[0]:
+        rel = np.array([(r[name][0] - t[name]) / t[name] for r in noise_only])
+        se = np.array([r[name][1] / abs(t[name]) for r in noise_only])
+        cover = np.mean(np.abs(rel) <= 1.96 * se) if np.all(np.isfinite(se)) else float("nan")
+        worst = max(abs((r[name][0] - t[name]) / t[name]) for r in everything)
+        print(f"  {name:9s} coverage {cover:4.2f}  bias {rel.mean():+.1e}  spread {rel.std():.1e}  "
+              f"stderr {se.mean():.1e}   all effects: {worst:.1e}")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 20)
