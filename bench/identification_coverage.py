@@ -23,7 +23,8 @@ from recordings.sensors import SensorEffects
 from recordings.virtual_rig import RigConfig, Truth, plan, record
 
 
-def identify_seed(config: RigConfig, truth: Truth) -> dict[str, tuple[float, float]]:
+def identify_seed(config: RigConfig, truth: Truth, goodness: dict[str, list[float]] | None = None
+                  ) -> dict[str, tuple[float, float]]:
     with tempfile.TemporaryDirectory() as tmp:
         for run in plan(config):
             if run.kind not in ("shaker", "damping"):
@@ -31,6 +32,9 @@ def identify_seed(config: RigConfig, truth: Truth) -> dict[str, tuple[float, flo
                 recordings.write(Path(tmp) / f"{run.name}.mcap", meta, data)
         p, results = run_stages(RecordingSet(tmp), seat.modified())
     out = {k: (v, r.stderr[k]) for r in results for k, v in r.values.items()}
+    for r in results if goodness is not None else ():
+        for k, v in r.goodness.items():
+            goodness.setdefault(f"{r.stage} {k}", []).append(v)
     out["F_sat"] = (p.friction_saturation, float("nan"))
     return out
 
@@ -40,7 +44,8 @@ def main(seeds: int = 20) -> None:
     t = truth.modified.as_dict() | {"F_sat": truth.modified.friction_saturation}
     noise_only = [identify_seed(replace(RigConfig.ideal(seed=s), sensors=SensorEffects(False, False, True, False)),
                                 truth) for s in range(seeds)]
-    everything = [identify_seed(RigConfig(seed=s), truth) for s in range(seeds)]
+    goodness: dict[str, list[float]] = {}
+    everything = [identify_seed(RigConfig(seed=s), truth, goodness) for s in range(seeds)]
     print(f"{seeds} seeds; noise only: coverage of ±1.96 stderr, relative bias and spread, mean relative stderr; "
           "all effects on: largest relative error")
     for name in noise_only[0]:
@@ -50,6 +55,9 @@ def main(seeds: int = 20) -> None:
         worst = max(abs((r[name][0] - t[name]) / t[name]) for r in everything)
         print(f"  {name:9s} coverage {cover:4.2f}  bias {rel.mean():+.1e}  spread {rel.std():.1e}  "
               f"stderr {se.mean():.1e}   all effects: {worst:.1e}")
+    print("goodness of fit with every effect on, largest NRMSE over the seeds:")
+    for key, values in goodness.items():
+        print(f"  {key:45s} {max(values):.4f}")
 
 
 if __name__ == "__main__":

@@ -15,7 +15,15 @@ import lmfit
 import numpy as np
 
 import seat
-from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
+from identification.common import (
+    IdentificationError,
+    RecordingSet,
+    StageResult,
+    check_fit,
+    correlations,
+    cycle_frequency,
+    nrmse,
+)
 from identification.friction import friction_model, motion_path
 from seat.forces import buffer_force
 
@@ -30,7 +38,7 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
     for r in runs:
         fs = r.meta.sample_rate
         z_meas = r.data["z"].to_numpy()
-        z, v, v_smooth = motion_path(z_meas, fs, float(r.meta.extra.get("frequency_hz", 2e-3)))
+        z, v, v_smooth = motion_path(z_meas, fs, cycle_frequency(r, "z"))
         # everything but the buffers, from the recorded pressure and the earlier stages
         no_buffers = prior.replace(k_d1=0.0, k_d3=0.0, k_u1=0.0, k_u3=0.0, reservoir=False)
         F_rest = friction_model(no_buffers, z, v, v_smooth, r.data["p_as"].to_numpy(), fs)[0]

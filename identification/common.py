@@ -123,6 +123,18 @@ def correlations(result, names: list[str]) -> dict[tuple[str, str], float]:
     return out
 
 
+def cycle_frequency(rec: recordings.Recording, channel: str) -> float:
+    """The test's cycle rate [Hz]: the protocol's ``frequency_hz`` when the recording states it,
+    else the strongest line of ``channel``'s spectrum (a recording imported from CSV)."""
+    stated = rec.meta.extra.get("frequency_hz")
+    if stated is not None:
+        return float(stated)
+    x = rec.data[channel].to_numpy()
+    spectrum = np.abs(np.fft.rfft(x - x.mean()))
+    f = np.fft.rfftfreq(x.size, 1.0 / rec.meta.sample_rate)
+    return float(f[1 + int(np.argmax(spectrum[1:]))])
+
+
 class Timer:
     """Seconds spent in a block."""
 

@@ -9,7 +9,15 @@ from __future__ import annotations
 import lmfit
 import numpy as np
 
-from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
+from identification.common import (
+    IdentificationError,
+    RecordingSet,
+    StageResult,
+    check_fit,
+    correlations,
+    cycle_frequency,
+    nrmse,
+)
 
 STAGE = "damper"
 
@@ -23,7 +31,7 @@ def _steady(rec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[
 
     The first and last cycle, where a rig fades its sine in and out, are left out.
     """
-    f0 = float(rec.meta.extra.get("frequency_hz", 1.67))
+    f0 = cycle_frequency(rec, "s_d")
     t = rec.data.index.to_numpy()
     steady = (t > t[0] + 1.0 / f0) & (t < t[-1] - 1.0 / f0)
     ts, s = t[steady], rec.data["s_d"].to_numpy()[steady]

@@ -19,7 +19,15 @@ from scipy.interpolate import PchipInterpolator
 from scipy.optimize import isotonic_regression
 
 import seat
-from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
+from identification.common import (
+    IdentificationError,
+    RecordingSet,
+    StageResult,
+    check_fit,
+    correlations,
+    cycle_frequency,
+    nrmse,
+)
 from seat.forces import air_spring_force, buffer_force, damper_force
 
 STAGE = "friction"
@@ -95,7 +103,7 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
     data = []
     for r in runs:
         fs = r.meta.sample_rate
-        z, v, v_smooth = motion_path(r.data["z"].to_numpy(), fs, float(r.meta.extra.get("frequency_hz", 1.0)))
+        z, v, v_smooth = motion_path(r.data["z"].to_numpy(), fs, cycle_frequency(r, "z"))
         data.append((z, v, v_smooth, r.data["p_as"].to_numpy(), r.data["F"].to_numpy(), fs))
     scale = float(np.std(np.concatenate([d[4] for d in data])))
 
@@ -146,7 +154,7 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
             ax.plot((z - p.ride_height) * 1e3, F_model, "-", lw=0.8, label="model")
             ax.set_xlabel("z - ride height [mm]")
             ax.set_ylabel("load-cell force [N]")
-            ax.set_title(f"run {r.meta.run} ({r.meta.extra.get('frequency_hz', '?')} Hz)")
+            ax.set_title(f"run {r.meta.run} ({cycle_frequency(r, 'z'):.3g} Hz)")
             ax.legend()
 
     corr = correlations(result, ["k_ff", "s", "d"])

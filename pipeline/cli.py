@@ -109,9 +109,18 @@ def _cmd_import_csv(args: argparse.Namespace) -> int:
                        decimal=args.decimal, uniform_tolerance=args.tolerance, p0=args.p0,
                        invert=tuple(args.invert))
     out = Path(args.out) if args.out else Path(args.file).with_suffix(".mcap")
+    figures = {}
+    for item in args.figure:
+        key, sep, value = item.partition("=")
+        try:
+            figures[key.strip()] = repr(float(value))
+        except ValueError:
+            raise RecordingError(f"--figure {item!r}: write KEY=NUMBER, e.g. frequency_hz=1.67") from None
+        if not sep or not key.strip():
+            raise RecordingError(f"--figure {item!r}: write KEY=NUMBER, e.g. frequency_hz=1.67")
     path = import_csv(args.file, out, args.test, [ColumnMap.parse(c) for c in args.column],
                       {"seat": args.seat, "load_mass": args.load, "run": args.run,
-                       "excitation": args.excitation, "notes": args.notes},
+                       "excitation": args.excitation, "notes": args.notes, "figures": figures},
                       layout, overwrite=args.overwrite)
     print(f"{path}: written")
     return 0
@@ -194,6 +203,8 @@ def build_parser() -> argparse.ArgumentParser:
     imp.add_argument("--run", type=int, default=1)
     imp.add_argument("--excitation", default="")
     imp.add_argument("--notes", default="")
+    imp.add_argument("--figure", action="append", default=[], metavar="KEY=NUMBER",
+                     help="a protocol figure for the metadata, e.g. frequency_hz=1.67 (repeat)")
     imp.add_argument("--out", help="output .mcap (default: the CSV's name with .mcap)")
     imp.add_argument("--overwrite", action="store_true")
     imp.set_defaults(func=_cmd_import_csv)

@@ -171,7 +171,7 @@ def import_csv(path: Path | str, out: Path | str, test_kind: str, columns: Itera
     test = TestMeta(test_kind=test_kind, seat=str(meta.get("seat", "unknown")),
                     load_mass=float(meta.get("load_mass", 0.0)), sample_rate=fs,
                     run=int(meta.get("run", 1)), excitation=str(meta.get("excitation", "")), notes=notes,
-                    extra={"source_csv": Path(path).name})
+                    extra={"source_csv": Path(path).name, **dict(meta.get("figures", {}) or {})})
     return write(out, test, data, attachments={"import.txt": _provenance(path, columns, layout).encode()},
                  overwrite=overwrite)
 

@@ -83,7 +83,8 @@ def test_outputs_are_complete_and_read_back(ideal_run):
 
 # docs/identification.md: the band with every plant effect on (measured over 20 seeds by
 # `python -m bench.identification_coverage`, with margin)
-BAND = {"k_ff": 0.02, "beta": 0.10, "gamma": 0.10, "k_d1": 0.30, "k_d3": 0.04}
+BAND = {"k_ff": 0.02, "beta": 0.10, "gamma": 0.10, "k_d1": 0.30, "k_d3": 0.04, "k_u1": 0.01, "k_u3": 0.01,
+        "alpha_as": 0.01}
 BAND_DEFAULT = 0.005
 
 
@@ -200,3 +201,39 @@ def test_unexcited_parameter_fails(ideal_run, tmp_path):
 
 def test_no_recordings_folder(tmp_path):
     _expect_failure(tmp_path / "nowhere", tmp_path / "out", "is not a folder of recordings")
+
+
+# a lab's export layout for each channel: CSV column, unit, factor from SI, offset after scaling
+_LAB = {"z": ("Weg [mm]", "mm", 1e3, 0.0), "F": ("Kraft [kN]", "kN", 1e-3, 0.0),
+        "p_as": ("Druck [barg]", "barg", 1e-5, -1.0), "p_add": ("Behaelter [barg]", "barg", 1e-5, -1.0),
+        "mdot": ("Massenstrom [g/s]", "g/s", 1e3, 0.0), "h_as": ("Balghoehe [mm]", "mm", 1e3, 0.0),
+        "s_d": ("Hub [mm]", "mm", 1e3, 0.0), "v_d": ("Geschw [mm/s]", "mm/s", 1e3, 0.0),
+        "F_d": ("Daempferkraft [kN]", "kN", 1e-3, 0.0)}
+
+
+def test_a_seat_never_seen_through_import_csv(tmp_path):
+    """Another seat's tests exported as a lab would (ms, mm, kN, bar gauge, semicolons, decimal
+    commas, no protocol figures), imported with import-csv and identified."""
+    truth = moved_truth().replace(d1=5000.0, gamma=1500.0)  # not the moved set the other test uses
+    rec_dir = tmp_path / "imported"
+    rec_dir.mkdir()
+    config = RigConfig.ideal()
+    for run in plan(config):
+        if run.kind in ("shaker", "damping"):
+            continue
+        _, data = record(run, Truth.from_modified(truth), config)
+        header = ["Zeit [ms]"] + [_LAB[c][0] for c in data.columns]
+        rows = [";".join([f"{t * 1e3:.3f}"] + [f"{row[c] * _LAB[c][2] + _LAB[c][3]:.7g}" for c in data.columns])
+                for t, row in zip(data.index, data.to_dict("records"), strict=True)]
+        csv = tmp_path / f"{run.name}.csv"
+        csv.write_text("\n".join([";".join(header), *rows]).replace(".", ",") + "\n", encoding="utf-8")
+        args = [sys.executable, "-m", "pipeline", "import-csv", str(csv), "--test", run.kind, "--time",
+                "Zeit [ms]", "--time-unit", "ms", "--decimal", ",", "--run", str(run.run), "--load", str(run.load),
+                "--out", str(rec_dir / f"{run.name}.mcap")]
+        for c in data.columns:
+            args += ["--column", f"{_LAB[c][0]}={c}:{_LAB[c][1]}"]
+        res = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, check=False)
+        assert res.returncode == 0, res.stderr
+    p = identify(rec_dir, tmp_path / "out", figures=False)[0]
+    for name in IDENTIFIED:
+        assert getattr(p, name) == pytest.approx(getattr(truth, name), rel=LOOSE.get(name, 0.02)), name
