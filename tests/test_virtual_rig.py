@@ -136,7 +136,7 @@ def test_make_recordings_cli_refuses_a_foreign_folder(tmp_path):
 
 
 def test_cli_switches_each_effect_off(tmp_path):
-    args = [sys.executable, "-m", "pipeline", "recordings", "--shaker-seconds", "85", "--no-noise",
+    args = [sys.executable, "-m", "pipeline", "recordings", "--shaker-seconds", "5", "--no-noise",
             "--no-shear-inertia", "--out", str(tmp_path)]
     res = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, check=False)
     assert res.returncode == 0, res.stderr
