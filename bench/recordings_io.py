@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -11,19 +10,10 @@ import numpy as np
 import pandas as pd
 
 import recordings
+from bench.timing import median_time
 from recordings import TestMeta
 
 LIMIT_S = 0.2
-
-
-def _median(fn, repeats: int = 5) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def main() -> None:
@@ -40,8 +30,8 @@ def main() -> None:
         t_write = time.perf_counter() - t0
         raw = Path(tmp) / "bench.npy"
         np.save(raw, data.to_numpy())
-        t_read = _median(lambda: recordings.read(path))
-        t_raw = _median(lambda: np.load(raw))
+        t_read = median_time(lambda: recordings.read(path))
+        t_raw = median_time(lambda: np.load(raw))
         size = path.stat().st_size / 1e6
     print(f"recordings: 4 channels x 1 kHz x 600 s ({size:.1f} MB MCAP, zstd)")
     print(f"  read  {t_read * 1e3:6.1f} ms   (limit {LIMIT_S * 1e3:.0f} ms)   "

@@ -1,0 +1,28 @@
+"""Identification speed: every stage on the virtual rig's characterisation recordings (seed 1)."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import recordings
+import seat
+from pipeline.identify import identify
+from recordings.virtual_rig import RigConfig, Truth, plan, record
+
+LIMIT_S = 60.0
+
+
+def main() -> None:
+    config, truth = RigConfig(seed=1), Truth.from_modified(seat.modified())
+    with tempfile.TemporaryDirectory() as tmp:
+        for run in plan(config):
+            if run.kind not in ("shaker", "damping"):
+                meta, data = record(run, truth, config)
+                recordings.write(Path(tmp) / "rec" / f"{run.name}.mcap", meta, data)
+        identify(Path(tmp) / "rec", Path(tmp) / "warm", figures=False)  # numba's compile, once
+        _, results, _ = identify(Path(tmp) / "rec", Path(tmp) / "out")
+    total = sum(r.seconds for r in results)
+    print(f"identification: every stage on the virtual rig's characterisation recordings, {total:.1f} s "
+          f"(limit {LIMIT_S:.0f} s; {total / LIMIT_S:.2f} of it)")
+    print("  " + ", ".join(f"{r.stage} {r.seconds:.2f} s" for r in results))
