@@ -81,14 +81,39 @@ class RecordingSet:
         return out
 
 
+def autocorrelation_time(residual: np.ndarray) -> float:
+    """Integrated autocorrelation time of a fit's residual, in samples (1 for white residuals).
+
+    τ = 1 + 2 Σ ρ_k, summed up to the first lag M with M >= 5 τ(M) (Sokal's window). Residuals
+    correlated over τ samples carry about 1/τ of the information least squares assumes, so the
+    standard errors are scaled by √τ (used by :func:`check_fit`).
+    """
+    r = np.asarray(residual, dtype=float)
+    r = r - r.mean()
+    n = r.size
+    if n < 16 or not np.any(r):
+        return 1.0
+    spectrum = np.fft.rfft(r, 2 * n)
+    acf = np.fft.irfft(spectrum * np.conj(spectrum))[:n]
+    rho = acf / acf[0]
+    tau = 1.0
+    for m in range(1, n // 10):
+        tau = 1.0 + 2.0 * float(np.sum(rho[1:m + 1]))
+        if m >= 5 * tau:
+            break
+    return max(1.0, tau)
+
+
 def check_fit(stage: str, result: lmfit.minimizer.MinimizerResult | lmfit.model.ModelResult,
               names: list[str], may_be_zero: tuple[str, ...] = ()) -> tuple[dict[str, float], dict[str, float]]:
     """Values and standard errors of ``names``; refuse a fit that failed, sits on a bound, has no
     errors, or leaves a parameter undetermined (standard error over half its value, except for
-    those in ``may_be_zero``, whose value may lie at zero)."""
+    those in ``may_be_zero``, whose value may lie at zero). The standard errors are lmfit's,
+    scaled by √τ for residuals correlated over τ samples (:func:`autocorrelation_time`)."""
     if not result.success:
         raise IdentificationError(stage, f"the fit did not converge ({result.message}); check the recording")
     values, errors = {}, {}
+    inflation = math.sqrt(autocorrelation_time(result.residual))
     # noise-free data (the ideal virtual rig) fits exactly and leaves nothing to estimate errors from
     data = getattr(result, "data", None)  # ModelResult: residuals in the data's unit; minimize: scaled to ~1
     scale = float(np.ptp(data)) if data is not None and np.size(data) else 1.0
@@ -105,10 +130,11 @@ def check_fit(stage: str, result: lmfit.minimizer.MinimizerResult | lmfit.model.
         if par.stderr is None or not math.isfinite(par.stderr) or par.stderr < 0:
             raise IdentificationError(stage, f"the standard error of {name} cannot be estimated "
                                              "(the recording may not excite it)")
-        if name not in may_be_zero and par.stderr > 0.5 * abs(par.value):
+        stderr = float(par.stderr) * inflation
+        if name not in may_be_zero and stderr > 0.5 * abs(par.value):
             raise IdentificationError(stage, f"{name} is not determined by the recording ({par.value:.4g} ± "
-                                             f"{par.stderr:.2g}); check that the test moved what it should")
-        values[name], errors[name] = float(par.value), float(par.stderr)
+                                             f"{stderr:.2g}); check that the test moved what it should")
+        values[name], errors[name] = float(par.value), stderr
     return values, errors
 
 

@@ -5,7 +5,8 @@ The model of the load-cell force is F = F_as + F_d + F_ff + F_b with the air-spr
 the measured pressure (eq. 3 with the identified A_ef and δ_as), the damper force from the
 identified polynomial (eq. 7), the buffers (zero in ±2 mm about ride height), and the friction
 force simulated along the measured motion for candidate k_ff, β, γ. The parameters are fitted as
-k_ff, s = β + γ and d = β - γ; β and γ follow, with their standard errors from the covariance.
+k_ff, s = β + γ and d = β - γ; β and γ follow. Their standard errors are the larger of lmfit's and
+a parametric bootstrap's (see _bootstrap), which accounts for the displacement's noise.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from seat.forces import air_spring_force, buffer_force, damper_force
 
 STAGE = "friction"
 SMOOTH_HARMONIC = 20  # the velocity's direction is judged on z low-passed at this multiple of the test's rate
+SG_WINDOW_S = 0.012  # s, the local cubic smoothing of the path (the rig rounds its reversals over 20 ms)
 DAMPER_HZ = 100.0  # the damper's velocity: the path low-passed here (keeps the reversals' 20 ms rounding)
 
 
@@ -70,11 +72,15 @@ def motion_path(z: np.ndarray, fs: float, cycle_hz: float) -> tuple[np.ndarray, 
         window = z_smooth[lo:hi]
         refined.append(lo + int(np.argmax(window) if rising[e - 1] else np.argmin(window)) + 1)
     bounds = np.r_[0, np.clip(refined, 1, z.size - 1), z.size]
+    # a local cubic (Savitzky-Golay, SG_WINDOW_S wide) takes the noise down by ~4.6 while keeping a
+    # reversal's rounded shape, which isotonic regression alone would advance by a pooled block
+    window = max(5, 2 * round(SG_WINDOW_S * fs / 2) + 1)
+    z_local = signal.savgol_filter(z, window, 3) if z.size > window else z
     path = np.empty_like(z)
     up = bool(rising[0])
     for lo, hi in itertools.pairwise(bounds):
         if hi > lo:
-            path[lo:hi] = isotonic_regression(z[lo:hi], increasing=up).x
+            path[lo:hi] = isotonic_regression(z_local[lo:hi], increasing=up).x
         up = not up
     # monotone (Fritsch-Carlson) slopes, so that the simulator's Hermite interpolation between
     # samples adds no reversals of its own where the path has flat steps
@@ -124,19 +130,14 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
 
     result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
     check_fit(STAGE, result, ["k_ff", "s", "d"], may_be_zero=("d",))
+    replicates = _bootstrap(result, runs, data, candidate, scale)
     values, errors = {}, {}
-    for name in ("k_ff", "beta", "gamma"):
+    for n, name in enumerate(("k_ff", "beta", "gamma")):
         values[name] = float(result.params[name].value)
-        errors[name] = float(result.params[name].stderr or 0.0)
+        errors[name] = max(float(result.params[name].stderr or 0.0), float(np.std(replicates[:, n], ddof=1)))
     p = candidate(result.params)
     F_sat = values["k_ff"] / (values["beta"] + values["gamma"])
-    # standard error of k_ff/s from the covariance of (k_ff, s)
-    i, j = result.var_names.index("k_ff"), result.var_names.index("s")
-    cov = result.covar if result.covar is not None else np.zeros((len(result.var_names),) * 2)
-    k, s = result.params["k_ff"].value, result.params["s"].value
-    grad = np.array([1 / s, -k / s**2])
-    sub = cov[np.ix_([i, j], [i, j])]
-    F_sat_err = float(np.sqrt(grad @ sub @ grad))
+    F_sat_err = float(np.std(replicates[:, 0] / (replicates[:, 1] + replicates[:, 2]), ddof=1))
 
     fits, windows = [], []
     for (z, v, vs, pa, F, fs), r in zip(data, runs, strict=True):
@@ -163,6 +164,51 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
              + ", ".join(f"{a}-{b} {c:+.3f}" for (a, b), c in corr.items())]
     return StageResult(STAGE, values, errors, lmfit.fit_report(result), goodness, [], correlations=corr,
                        notes=notes, plot=plot)
+
+
+def white_noise_level(x: np.ndarray) -> float:
+    """r.m.s. of the white noise on a smooth signal, from its second differences (robust: MAD).
+
+    A smooth motion's second difference is nearly zero between its reversals; white noise of
+    r.m.s. σ gives second differences of r.m.s. σ√6.
+    """
+    d2 = np.diff(x, 2)
+    return float(np.median(np.abs(d2 - np.median(d2))) / 0.6745 / np.sqrt(6.0))
+
+
+BOOTSTRAP = 20  # replicates of the parametric bootstrap behind the friction's standard errors
+
+
+def _bootstrap(result, runs, data, candidate, scale: float) -> np.ndarray:
+    """(k_ff, β, γ) refitted on BOOTSTRAP replicates of the recordings (parametric bootstrap).
+
+    The displacement's noise enters the model as motion; least squares' standard errors assume
+    it all lies in the force and miss it (by a factor of about 3 here). Each replicate is the
+    fitted model's force plus white noise of the fit's residual level, along the fitted path plus
+    white noise of the displacement's level (:func:`white_noise_level`), analysed as the recording
+    was. Seeded, so the same recordings give the same errors.
+    """
+    p = candidate(result.params)
+    models = []
+    for (z, v, vs, pa, F, fs), r in zip(data, runs, strict=True):
+        F_model = friction_model(p, z, v, vs, pa, fs)[0]
+        sigma_z = white_noise_level(r.data["z"].to_numpy())
+        models.append((z, F_model, float(np.std(F - F_model)), sigma_z, pa, fs, cycle_frequency(r, "z")))
+    rng = np.random.default_rng(20260)
+    out = []
+    for _ in range(BOOTSTRAP):
+        rep = []
+        for z, F_model, sigma_F, sigma_z, pa, fs, f in models:
+            zr, vr, vsr = motion_path(z + rng.normal(0.0, sigma_z, z.size), fs, f)
+            rep.append((zr, vr, vsr, pa, F_model + rng.normal(0.0, sigma_F, z.size), fs))
+
+        def residual(pars, rep=rep):
+            q = candidate(pars)
+            return np.concatenate([(friction_model(q, *d[:3], d[3], d[5])[0] - d[4]) / scale for d in rep])
+
+        fit = lmfit.minimize(residual, result.params.copy(), method="least_squares", x_scale="jac")
+        out.append([fit.params[k].value for k in ("k_ff", "beta", "gamma")])
+    return np.array(out)
 
 
 def _near_reversals(v: np.ndarray, fs: float, window_s: float) -> np.ndarray:
