@@ -24,26 +24,59 @@ from identification.common import (
     cycle_frequency,
     nrmse,
 )
-from identification.friction import friction_model, motion_path
+from identification.friction import friction_model, motion_path, white_noise_level
 from seat.forces import buffer_force
 
 STAGE = "buffers"
 NAMES = ["k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u"]
 
 
-def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
-    """``prior`` carries the earlier stages' values (air spring, damper, friction)."""
-    runs = recs.find("buffers", STAGE)
+def _buffer_data(runs, prior: seat.SeatParameters, z_readings: list[np.ndarray], forces: list[np.ndarray]):
+    """(path, F - F_as - F_d - F_ff, recording) of each run: what the buffers must explain."""
+    no_buffers = prior.replace(k_d1=0.0, k_d3=0.0, k_u1=0.0, k_u3=0.0, reservoir=False)
     data = []
-    for r in runs:
+    for r, z_meas, F in zip(runs, z_readings, forces, strict=True):
         fs = r.meta.sample_rate
-        z_meas = r.data["z"].to_numpy()
         z, v, v_smooth = motion_path(z_meas, fs, cycle_frequency(r, "z"))
-        # everything but the buffers, from the recorded pressure and the earlier stages
-        no_buffers = prior.replace(k_d1=0.0, k_d3=0.0, k_u1=0.0, k_u3=0.0, reservoir=False)
         F_rest = friction_model(no_buffers, z, v, v_smooth, r.data["p_as"].to_numpy(), fs)[0]
         # the path, not the raw reading, in the buffers' law: its noise would dilute the stiffnesses
-        data.append((z, r.data["F"].to_numpy() - F_rest, r))
+        data.append((z, F - F_rest, r))
+    return data
+
+
+BOOTSTRAP = 20
+
+
+def _bootstrap(result, runs, data, prior, friction_samples, residual) -> np.ndarray:
+    """The six coefficients refitted on BOOTSTRAP replicates (a parametric bootstrap, as the
+    friction stage's): the displacement is the fitted path plus its noise, the load-cell force is
+    the fitted model's plus noise of the fit's residual level, and each replicate subtracts the
+    friction of one of the friction stage's own replicates, so that its uncertainty carries over."""
+    fitted = [result.params[n].value for n in NAMES]
+    sigma = float(np.std(result.residual))
+    rng = np.random.default_rng(20261)
+    n_friction = len(next(iter(friction_samples.values()))) if friction_samples else 0
+    # the fitted model's load-cell force along each path: F_rest (fitted friction) + F_b (fitted buffers)
+    models = [(z, r.data["F"].to_numpy() - F_b + buffer_force(z, *fitted), r) for z, F_b, r in data]
+    out = []
+    for i in range(BOOTSTRAP):
+        p = prior
+        if n_friction:
+            p = prior.replace(**{k: float(v[i % n_friction]) for k, v in friction_samples.items()})
+        readings = [z + rng.normal(0.0, white_noise_level(r.data["z"].to_numpy()), z.size) for z, _, r in models]
+        forces = [F + rng.normal(0.0, sigma, F.size) for _, F, _ in models]
+        rep = _buffer_data(runs, p, readings, forces)
+        fit = lmfit.minimize(residual, result.params.copy(), args=(rep,), method="least_squares", x_scale="jac")
+        out.append([fit.params[n].value for n in NAMES])
+    return np.array(out)
+
+
+def identify(recs: RecordingSet, prior: seat.SeatParameters,
+             friction_samples: dict[str, np.ndarray] | None = None) -> StageResult:
+    """``prior`` carries the earlier stages' values (air spring, damper, friction);
+    ``friction_samples``, the friction stage's bootstrap replicates, carry its uncertainty over."""
+    runs = recs.find("buffers", STAGE)
+    data = _buffer_data(runs, prior, [r.data["z"].to_numpy() for r in runs], [r.data["F"].to_numpy() for r in runs])
     z_all = np.concatenate([d[0] for d in data])
     if z_all.min() >= prior.d_d or z_all.max() <= prior.d_u:
         raise IdentificationError(STAGE, "the strokes do not reach both buffers (below d_d and above d_u "
@@ -65,6 +98,8 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
 
     result = lmfit.minimize(residual, make_params(), args=(data,), method="least_squares", x_scale="jac")
     values, errors = check_fit(STAGE, result, NAMES)
+    replicates = _bootstrap(result, runs, data, prior, friction_samples or {}, residual)
+    errors = {n: max(errors[n], float(np.std(replicates[:, k], ddof=1))) for k, n in enumerate(NAMES)}
     paper_only = lmfit.minimize(residual, make_params(), args=(data[:1],), method="least_squares", x_scale="jac")
 
     fits, windows = [], []

@@ -37,6 +37,7 @@ class StageResult:
     notes: list[str] = field(default_factory=list)
     plot: Callable[[object], None] | None = None  # draws measured against model on a matplotlib figure
     seconds: float = 0.0
+    samples: dict[str, np.ndarray] = field(default_factory=dict)  # bootstrap replicates, where a stage has them
 
 
 def nrmse(model: np.ndarray, measured: np.ndarray) -> float:

@@ -162,8 +162,9 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
     notes = [f"saturation force k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N",
              "correlations of the fitted parameters (k_ff, s = β+γ, d = β-γ): "
              + ", ".join(f"{a}-{b} {c:+.3f}" for (a, b), c in corr.items())]
+    samples = {name: replicates[:, n] for n, name in enumerate(("k_ff", "beta", "gamma"))}
     return StageResult(STAGE, values, errors, lmfit.fit_report(result), goodness, [], correlations=corr,
-                       notes=notes, plot=plot)
+                       notes=notes, plot=plot, samples=samples)
 
 
 def white_noise_level(x: np.ndarray) -> float:

@@ -53,12 +53,13 @@ def run_stages(recs: RecordingSet, base: SeatParameters) -> tuple[SeatParameters
     """Run every stage in order; the prior parameter set gathers what each identifies."""
     prior = base
     results: list[StageResult] = []
+    done: dict[str, StageResult] = {}
     steps = [
         lambda p: geometry.identify(recs),
         lambda p: air_spring.identify(recs, p),
         lambda p: damper.identify(recs),
         lambda p: friction.identify(recs, p),
-        lambda p: buffers.identify(recs, p),
+        lambda p: buffers.identify(recs, p, done["friction"].samples),
         lambda p: throttle.identify(recs, p),
     ]
     for step in steps:
@@ -72,6 +73,7 @@ def run_stages(recs: RecordingSet, base: SeatParameters) -> tuple[SeatParameters
         except seat.ParameterError as exc:
             raise IdentificationError(result.stage, f"identified an unphysical set ({exc})") from None
         results.append(result)
+        done[result.stage] = result
     return prior.replace(name="identified"), results
 
 
