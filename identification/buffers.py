@@ -58,12 +58,13 @@ def _bootstrap(result, runs, data, prior, friction_samples, residual) -> np.ndar
     n_friction = len(next(iter(friction_samples.values()))) if friction_samples else 0
     # the fitted model's load-cell force along each path: F_rest (fitted friction) + F_b (fitted buffers)
     models = [(z, r.data["F"].to_numpy() - F_b + buffer_force(z, *fitted), r) for z, F_b, r in data]
+    sigma_z = [white_noise_level(r.data["z"].to_numpy()) for _, _, r in models]
     out = []
     for i in range(BOOTSTRAP):
         p = prior
         if n_friction:
             p = prior.replace(**{k: float(v[i % n_friction]) for k, v in friction_samples.items()})
-        readings = [z + rng.normal(0.0, white_noise_level(r.data["z"].to_numpy()), z.size) for z, _, r in models]
+        readings = [z + rng.normal(0.0, sz, z.size) for (z, _, _), sz in zip(models, sigma_z, strict=True)]
         forces = [F + rng.normal(0.0, sigma, F.size) for _, F, _ in models]
         rep = _buffer_data(runs, p, readings, forces)
         fit = lmfit.minimize(residual, result.params.copy(), args=(rep,), method="least_squares", x_scale="jac")
