@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench lint clean recordings identify
+.PHONY: setup test bench lint clean recordings identify validate
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -31,6 +31,11 @@ recordings: $(STAMP)
 # RECORDINGS=dir identifies a laboratory's own recordings; by default the virtual rig's (made first)
 identify: $(STAMP) $(if $(RECORDINGS),,recordings)
 	$(BIN)/python -m pipeline identify --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/identification
+
+# the main job: shaker runs against the identified seat, Table 1 and its checks (identifies first
+# when out/identification is missing or was made from other recordings); exit 1 when a check fails
+validate: $(STAMP) $(if $(RECORDINGS),,recordings)
+	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

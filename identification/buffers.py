@@ -130,4 +130,4 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters,
     report = (f"both runs:\n{lmfit.fit_report(result)}\n\nthe paper's ±80 mm run alone:\n"
               f"{lmfit.fit_report(paper_only)}")
     return StageResult(STAGE, values, errors, report, goodness, [], correlations=correlations(result, NAMES),
-                       notes=notes, plot=plot)
+                       notes=notes, plot=plot, samples={n: replicates[:, k] for k, n in enumerate(NAMES)})

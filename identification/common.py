@@ -139,6 +139,23 @@ def check_fit(stage: str, result: lmfit.minimizer.MinimizerResult | lmfit.model.
     return values, errors
 
 
+def covariance(result: StageResult) -> tuple[list[str], np.ndarray]:
+    """(names, covariance) of a stage's values, in SI: standard errors on the diagonal, the
+    correlations from the bootstrap replicates where the stage has them for every value, else
+    from the fit (a pair the fit does not report is taken as uncorrelated)."""
+    names = list(result.values)
+    err = np.array([result.stderr[n] for n in names])
+    corr = np.eye(len(names))
+    if result.samples and all(n in result.samples for n in names) and len(names) > 1:
+        corr = np.corrcoef(np.array([result.samples[n] for n in names]))
+    else:
+        for (a, b), c in result.correlations.items():
+            if a in names and b in names:
+                i, j = names.index(a), names.index(b)
+                corr[i, j] = corr[j, i] = c
+    return names, corr * np.outer(err, err)
+
+
 def correlations(result, names: list[str]) -> dict[tuple[str, str], float]:
     """Pairwise correlations of the fitted parameters."""
     out = {}

@@ -5,8 +5,9 @@ The model of the load-cell force is F = F_as + F_d + F_ff + F_b with the air-spr
 the measured pressure (eq. 3 with the identified A_ef and δ_as), the damper force from the
 identified polynomial (eq. 7), the buffers (zero in ±2 mm about ride height), and the friction
 force simulated along the measured motion for candidate k_ff, β, γ. The parameters are fitted as
-k_ff, s = β + γ and d = β - γ; β and γ follow. Their standard errors are the larger of lmfit's and
-a parametric bootstrap's (see _bootstrap), which accounts for the displacement's noise.
+k_ff, s = β + γ and d = β - γ; β and γ follow. A parametric bootstrap (see _bootstrap), which
+accounts for the displacement's noise, corrects their bias and gives their standard errors (the
+larger of lmfit's and the bootstrap's).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from identification.common import (
 from seat.forces import air_spring_force, buffer_force, damper_force
 
 STAGE = "friction"
+NAMES = ("k_ff", "beta", "gamma")
 SMOOTH_HARMONIC = 20  # the velocity's direction is judged on z low-passed at this multiple of the test's rate
 SG_WINDOW_S = 0.012  # s, the local cubic smoothing of the path (the rig rounds its reversals over 20 ms)
 DAMPER_HZ = 100.0  # the damper's velocity: the path low-passed here (keeps the reversals' 20 ms rounding)
@@ -131,11 +133,19 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
     result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
     check_fit(STAGE, result, ["k_ff", "s", "d"], may_be_zero=("d",))
     replicates = _bootstrap(result, runs, data, candidate, scale)
+    # bootstrap bias correction: the displacement's noise biases the loop's shape (γ by about one
+    # σ); the replicates, analysed as the recording was, show the same bias, which is taken off
+    # (θ = 2θ̂ - mean θ*). The replicates' mean adds its own variance, σ²/BOOTSTRAP.
+    fitted = np.array([float(result.params[k].value) for k in NAMES])
+    bias = replicates.mean(axis=0) - fitted
+    corrected = fitted - bias
+    replicates = replicates - 2 * bias  # centred on the corrected values, for the buffer stage
     values, errors = {}, {}
-    for n, name in enumerate(("k_ff", "beta", "gamma")):
-        values[name] = float(result.params[name].value)
-        errors[name] = max(float(result.params[name].stderr or 0.0), float(np.std(replicates[:, n], ddof=1)))
-    p = candidate(result.params)
+    for n, name in enumerate(NAMES):
+        values[name] = float(corrected[n])
+        spread = float(np.std(replicates[:, n], ddof=1) * np.sqrt(1 + 1 / BOOTSTRAP))
+        errors[name] = max(float(result.params[name].stderr or 0.0), spread)
+    p = prior.replace(**values, reservoir=False)
     F_sat = values["k_ff"] / (values["beta"] + values["gamma"])
     F_sat_err = float(np.std(replicates[:, 0] / (replicates[:, 1] + replicates[:, 2]), ddof=1))
 
@@ -160,9 +170,11 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
 
     corr = correlations(result, ["k_ff", "s", "d"])
     notes = [f"saturation force k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N",
+             "bootstrap bias taken off (mean of the replicates less the fit): "
+             + ", ".join(f"{k} {b / v:+.2%}" for k, b, v in zip(NAMES, bias, fitted, strict=True)),
              "correlations of the fitted parameters (k_ff, s = β+γ, d = β-γ): "
              + ", ".join(f"{a}-{b} {c:+.3f}" for (a, b), c in corr.items())]
-    samples = {name: replicates[:, n] for n, name in enumerate(("k_ff", "beta", "gamma"))}
+    samples = {name: replicates[:, n] for n, name in enumerate(NAMES)}
     return StageResult(STAGE, values, errors, lmfit.fit_report(result), goodness, [], correlations=corr,
                        notes=notes, plot=plot, samples=samples)
 
@@ -208,7 +220,7 @@ def _bootstrap(result, runs, data, candidate, scale: float) -> np.ndarray:
             return np.concatenate([(friction_model(q, *d[:3], d[3], d[5])[0] - d[4]) / scale for d in rep])
 
         fit = lmfit.minimize(residual, result.params.copy(), method="least_squares", x_scale="jac")
-        out.append([fit.params[k].value for k in ("k_ff", "beta", "gamma")])
+        out.append([fit.params[k].value for k in NAMES])
     return np.array(out)
 
 

@@ -131,12 +131,8 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     from pipeline.identify import identify
 
     folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
-    if not args.recordings and not any(folder.glob("*.mcap")):
-        print(f"{folder}: no recordings; making the virtual rig's first", file=sys.stderr)
-        from recordings.virtual_rig import record_all
-
-        for _ in record_all(folder, progress=sys.stderr.isatty()):
-            pass
+    if not args.recordings:
+        _virtual_rig_if_empty(folder)
     try:
         _, results, out = identify(folder, args.out)
     except IdentificationError as exc:
@@ -147,6 +143,72 @@ def _cmd_identify(args: argparse.Namespace) -> int:
         print(f"{r.stage:10s} {r.seconds:6.2f} s  {shown}")
     print(f"{out}: parameters.toml, report.md, figures/ ({sum(r.seconds for r in results):.1f} s)")
     return 0
+
+
+def _virtual_rig_if_empty(folder: Path) -> None:
+    if not any(folder.glob("*.mcap")):
+        print(f"{folder}: no recordings; making the virtual rig's first", file=sys.stderr)
+        from recordings.virtual_rig import record_all
+
+        for _ in record_all(folder, progress=sys.stderr.isatty()):
+            pass
+
+
+def _stale(parameters: Path, folder: Path) -> str:
+    """Why ``parameters`` must be identified again from ``folder`` ('' when it need not)."""
+    import hashlib
+    import tomllib
+
+    if not parameters.exists():
+        return f"{parameters} does not exist"
+    try:
+        inputs = tomllib.loads(parameters.read_text(encoding="utf-8"))["provenance"]["inputs"]
+    except (tomllib.TOMLDecodeError, KeyError) as exc:
+        return f"{parameters} has no provenance ({exc})"
+    for item in inputs:
+        path = folder / item["file"]
+        if not path.exists():
+            return f"{path.name}, an input of {parameters}, is not in {folder}"
+        if hashlib.sha256(path.read_bytes()).hexdigest() != item["sha256"]:
+            return f"{path.name} changed since {parameters} was identified"
+    return ""
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from identification.common import IdentificationError
+    from pipeline.identify import identify
+    from pipeline.validate import run, write
+    from validation.shaker import ValidationError
+
+    folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
+    if not args.recordings:
+        _virtual_rig_if_empty(folder)
+    parameters = Path(args.parameters) if args.parameters else args.identification / "parameters.toml"
+    if not args.parameters:
+        why = _stale(parameters, folder)
+        if why:
+            print(f"identifying first: {why}", file=sys.stderr)
+            try:
+                identify(folder, args.identification)
+            except IdentificationError as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                return 2
+    try:
+        v = run(folder, parameters, samples=args.samples)
+        out = write(v, folder, parameters, args.out, figures=not args.no_figures)
+    except (ValidationError, IdentificationError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    sys.stdout.write(Path(out / "table1.md").read_text(encoding="utf-8"))
+    passed = sum(c.passed is True for c in v.checks)
+    print(f"{out}: table1.csv, table1.md, conditions.csv, checks.txt, report.md, figures/ "
+          f"({sum(v.seconds.values()):.1f} s); checks: {passed} passed, {len(v.failed)} failed")
+    for c in v.checks:
+        if c.passed is None:
+            print(c.line())
+    for c in v.failed:
+        print(c.line(), file=sys.stderr)
+    return 1 if v.failed else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -184,6 +246,18 @@ def build_parser() -> argparse.ArgumentParser:
                      "virtual rig when empty)")
     ide.add_argument("--out", type=Path, default=Path("out/identification"))
     ide.set_defaults(func=_cmd_identify)
+
+    val = sub.add_parser("validate", help="shaker runs against the identified seat; Table 1 and the checks")
+    val.add_argument("--recordings", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, made by the "
+                     "virtual rig when empty)")
+    val.add_argument("--parameters", help="identified parameter file (default: IDENTIFICATION/parameters.toml, "
+                     "identified first when missing or older than the recordings)")
+    val.add_argument("--identification", type=Path, default=Path("out/identification"),
+                     help="identification folder (default out/identification)")
+    val.add_argument("--out", type=Path, default=Path("out/validation"))
+    val.add_argument("--samples", type=int, default=40, help="parameter draws for the uncertainty (0: none)")
+    val.add_argument("--no-figures", action="store_true")
+    val.set_defaults(func=_cmd_validate)
 
     imp = sub.add_parser("import-csv", help="import a rig's CSV export as a checked recording")
     imp.add_argument("file")

@@ -11,7 +11,8 @@ Stage order (each takes what the earlier ones identified):
 
 Output folder (default ``out/identification``): ``parameters.toml`` (a parameter file the other
 stages accept: every value in SI, each identified value with its standard error and stage, each
-other value with its source, and provenance), ``report.md`` and one figure per stage. The folder
+other value with its source, and provenance), ``covariance.csv`` (the values'
+covariance, block-diagonal by stage), ``report.md`` and one figure per stage. The folder
 is written under a temporary name and renamed when every stage has succeeded; an earlier result
 is kept as ``<out>.previous``. A stage that fails stops the run with one line naming it; the
 folder then holds only ``failed.txt`` with that line (the earlier result moved to
@@ -26,9 +27,11 @@ from dataclasses import fields
 from importlib import metadata
 from pathlib import Path
 
+import numpy as np
+
 import seat
 from identification import air_spring, buffers, damper, friction, geometry, throttle
-from identification.common import IdentificationError, RecordingSet, StageResult, Timer
+from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
 from seat.parameters import NUMERIC, SeatParameters
 
 NOT_IDENTIFIED = {
@@ -113,6 +116,22 @@ def parameters_toml(p: SeatParameters, results: list[StageResult]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def covariance_csv(results: list[StageResult]) -> str:
+    """The identified values' covariance [SI units squared] as CSV, block-diagonal by stage
+    (stages are fitted one after another and their cross-covariances are not estimated)."""
+    blocks = [covariance(r) for r in results]
+    names = [n for b in blocks for n in b[0]]
+    full = np.zeros((len(names), len(names)))
+    k = 0
+    for block_names, block in blocks:
+        m = len(block_names)
+        full[k:k + m, k:k + m] = block
+        k += m
+    rows = ["name," + ",".join(names)]
+    rows += [f"{n}," + ",".join(repr(float(v)) for v in row) for n, row in zip(names, full, strict=True)]
+    return "\n".join(rows) + "\n"
+
+
 def report_md(p: SeatParameters, results: list[StageResult], recordings_dir: Path) -> str:
     """The human-readable report: per stage its values, fit quality, notes and lmfit report."""
     total = sum(r.seconds for r in results)
@@ -170,6 +189,7 @@ def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParamete
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     (tmp / "parameters.toml").write_text(parameters_toml(p, results), encoding="utf-8")
+    (tmp / "covariance.csv").write_text(covariance_csv(results), encoding="utf-8")
     (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")
     if figures:
         _figures(results, tmp / "figures")

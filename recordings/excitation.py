@@ -8,8 +8,9 @@ at both ends, as HVLab does.
 
 WNP ("white, band limited noise 1-12.5 Hz"): the paper gives neither its level nor whether it is
 flat in acceleration or displacement. Assumed here: flat in acceleration between 4th-order
-Butterworth edges at 1 and 12.5 Hz, r.m.s. :data:`WNP_RMS` over 0.89-17.78 Hz (a level to be
-calibrated against the paper's Table 1 travel in the validation stage).
+Butterworth edges at 1 and 12.5 Hz, r.m.s. :data:`WNP_RMS` over 0.89-17.78 Hz. The level is
+calibrated to the paper's Table 1 travel (71 mm peak-to-peak, conventional seat, 100 kg) by
+``python -m validation.calibration``; the shape remains an assumption.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from recordings.format import RecordingError
 # Butterworth sections: quality factors of the 2nd-order stages of each order
 _BUTTER_Q = {2: (0.7071,), 4: (0.541, 1.306), 8: (0.510, 0.601, 0.900, 2.563)}
 TAPER_S = 0.5
-WNP_RMS = 2.0  # m/s², an assumption (module docstring)
+WNP_RMS = 2.745  # m/s², calibrated to Table 1's 71 mm by `python -m validation.calibration`
 
 
 @dataclass(frozen=True)

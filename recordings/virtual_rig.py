@@ -58,6 +58,7 @@ class RigConfig:
         """The configuration as plain data (for the manifest and the rig.toml attachment)."""
         d = asdict(self)
         d["format_version"] = FORMAT_VERSION
+        d["wnp_rms"] = excitation.WNP_RMS  # recordings made at another WNP level are other recordings
         return d
 
 

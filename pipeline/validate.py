@@ -1,0 +1,243 @@
+"""``make validate``: every shaker recording against the identified seat, Table 1, and the checks.
+
+Steps: read the identified parameter set (and its covariance); compare each shaker recording
+with the identified seat driven by its platform (:mod:`validation.shaker`); group the runs by
+seat, load and excitation; Table 1's rows (conventional, 100 kg); the Table 1 regression of the
+Appendix A seat on the same inputs; the identified parameters' uncertainty carried through to
+Table 1's simulated values; the damping test; exposure; the checks (:mod:`validation.checks`).
+
+Output folder (default ``out/validation``), written under a temporary name and renamed:
+``table1.csv``, ``table1.md``, ``conditions.csv`` (every seat, load and excitation),
+``checks.txt``, ``report.md`` and ``figures/``. An earlier result is kept as ``<out>.previous``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+import recordings
+import seat
+from identification.common import Timer
+from recordings.excitation import CLASSES
+from validation import checks as vchecks
+from validation.damping import Resonance, damping_test
+from validation.exposure import ACTION_VALUE, LIMIT_VALUE, a8, time_to_reach
+from validation.metrics import peak_to_peak, seat_factor
+from validation.shaker import STAGE, RunComparison, ValidationError, compare, simulate_run
+from validation.table1 import EXCITATIONS, LOAD, SEAT, Condition, conditions, rows, to_csv, to_markdown
+from validation.uncertainty import SAMPLES, Interval, draw, propagate, read_covariance
+from validation.weighting import wk
+
+
+@dataclass
+class Validation:
+    """Everything ``make validate`` found."""
+
+    parameters: seat.SeatParameters
+    runs: list[RunComparison]
+    conditions: list[Condition]
+    table: list[dict]
+    appendix_a: dict[str, tuple[float, float]]  # excitation -> (SEAT, travel [m]), Appendix A seat
+    intervals: dict[str, tuple[Interval, Interval]]  # excitation -> (SEAT, travel [m]) over parameter draws
+    refused_draws: int
+    resonances: list[Resonance]
+    checks: list[vchecks.Check]
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def failed(self) -> list[vchecks.Check]:
+        return [c for c in self.checks if c.passed is False]
+
+
+def _recordings(folder: Path) -> tuple[list[Path], list[Path]]:
+    """(shaker, damping) recordings of ``folder``."""
+    if not folder.is_dir():
+        raise ValidationError("recordings", f"{folder} is not a folder of recordings "
+                              "(make recordings, or RECORDINGS=dir)")
+    shaker, damping = [], []
+    for path in sorted(folder.glob("*.mcap")):
+        try:
+            kind = recordings.read_meta(path).test_kind
+        except recordings.RecordingError as exc:
+            raise ValidationError("recordings", str(exc)) from None
+        (shaker if kind == "shaker" else damping if kind == "damping" else []).append(path)
+    if not shaker:
+        raise ValidationError(STAGE, f"no shaker recording in {folder} (make recordings, or RECORDINGS=dir)")
+    return shaker, damping
+
+
+def _appendix_a(conds: list[Condition]) -> dict[str, tuple[float, float]]:
+    """The Appendix A conventional seat on Table 1's recorded inputs: mean SEAT and travel."""
+    p = seat.conventional()
+    out = {}
+    for c in conds:
+        if c.seat == SEAT and c.load == LOAD and c.excitation in EXCITATIONS:
+            s, d = [], []
+            for r in c.runs:
+                a_p, fs = r.signals["a_platform"], r.meta.sample_rate
+                a_sim, z_sim = simulate_run(p, a_p, fs, LOAD)
+                s.append(seat_factor(a_p, a_sim, fs))
+                d.append(peak_to_peak(z_sim))
+            out[c.excitation] = (float(np.mean(s)), float(np.mean(d)))
+    return out
+
+
+def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES) -> Validation:
+    """Validate the parameter file ``parameters`` on the shaker recordings of ``recordings_dir``."""
+    seconds = {}
+    if not parameters.exists():
+        raise ValidationError(STAGE, f"{parameters}: no identified parameter set (make identify)")
+    p = seat.load(parameters)
+    shaker, damping = _recordings(recordings_dir)
+    with Timer() as t:
+        runs = [compare(path, p) for path in shaker]
+    seconds["shaker runs"] = t.seconds
+    conds = conditions(runs)
+    table = rows(conds)
+    with Timer() as t:
+        appendix = _appendix_a(conds)
+    seconds["Table 1 regression"] = t.seconds
+    intervals, refused = {}, 0
+    covariance = parameters.with_name("covariance.csv")
+    with Timer() as t:
+        if covariance.exists() and samples > 0:
+            names, cov = read_covariance(covariance)
+            draws, refused = draw(p, names, cov, samples)
+            for c in conds:
+                if c.seat == SEAT and c.load == LOAD and c.excitation in EXCITATIONS:
+                    intervals[c.excitation] = propagate(draws, c)
+    seconds["uncertainty"] = t.seconds
+    with Timer() as t:
+        resonances = [damping_test(path, p) for path in damping]
+    seconds["damping test"] = t.seconds
+    found = (vchecks.table1_regression(appendix) + vchecks.model_against_measurement(conds)
+             + vchecks.iso_10326(conds) + vchecks.loads(conds))
+    if not table:
+        found.append(vchecks.Check("Table 1", False, f"no shaker runs of the {SEAT} seat at {LOAD:g} kg "
+                                   f"with {', '.join(EXCITATIONS)}"))
+    return Validation(p, runs, conds, table, appendix, intervals, refused, resonances, found, seconds)
+
+
+# --- what it writes ----------------------------------------------------------------------------
+
+
+def intended_a_w(excitation: str) -> float:
+    """Wk-weighted r.m.s. [m/s²] of the class's target PSD (ISO 10326-1's intended input a*_wP)."""
+    f = np.linspace(0.05, 60.0, 200_001)
+    return float(np.sqrt(np.trapezoid(CLASSES[excitation].psd(f) * np.abs(wk(f)) ** 2, f)))
+
+
+def conditions_csv(v: Validation) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["seat", "load_kg", "excitation", "runs", "seat_meas", "seat_meas_spread", "seat_sim",
+                "seat_spectral_meas", "disp_meas_mm", "disp_sim_mm", "a_w_platform", "a_w_seat_meas",
+                "a_w_seat_sim", "vdv_seat_meas", "vdv_seat_sim", "rms_seat_meas", "rms_seat_sim"])
+    for c in v.conditions:
+        m = {k: (c.mean(k, "measured"), c.mean(k, "simulated")) for k in
+             ("seat", "seat_spectral", "travel", "a_w_platform", "a_w_seat", "vdv_seat", "rms_seat")}
+        w.writerow([c.seat, f"{c.load:g}", c.excitation, len(c.runs), f"{m['seat'][0].mean:.6g}",
+                    f"{m['seat'][0].spread:.4g}", f"{m['seat'][1].mean:.6g}", f"{m['seat_spectral'][0].mean:.6g}",
+                    f"{m['travel'][0].mean * 1e3:.6g}", f"{m['travel'][1].mean * 1e3:.6g}",
+                    f"{m['a_w_platform'][0].mean:.6g}", f"{m['a_w_seat'][0].mean:.6g}",
+                    f"{m['a_w_seat'][1].mean:.6g}", f"{m['vdv_seat'][0].mean:.6g}", f"{m['vdv_seat'][1].mean:.6g}",
+                    f"{m['rms_seat'][0].mean:.6g}", f"{m['rms_seat'][1].mean:.6g}"])
+    return buf.getvalue()
+
+
+def _hours(seconds: float) -> str:
+    return "> 24 h" if seconds > 24 * 3600 else f"{seconds / 3600:.1f} h"
+
+
+def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
+    out = ["# Validation report", "",
+           f"Recordings `{recordings_dir}`; parameters `{parameters}`. {len(v.runs)} shaker runs in "
+           f"{len(v.conditions)} conditions; {sum(v.seconds.values()):.1f} s "
+           f"({', '.join(f'{k} {s:.1f} s' for k, s in v.seconds.items())}).", "",
+           "Each shaker recording's platform acceleration (less its mean) drives the identified seat from "
+           "static equilibrium. SEAT = a_wS/a_wP (Wk, ISO 2631-1, applied as its exact response on the "
+           "FFT); travel is the peak-to-peak relative displacement; values are means over the runs "
+           "(ISO 10326-1). Spectra: Welch, Hann, 16 s segments (Δf = 0.0625 Hz), 50 % overlap.", "",
+           "## Table 1 (conventional seat, 100 kg)", "", to_markdown(v.table)]
+    if v.intervals:
+        out += [f"Uncertainty of the simulated values: {SAMPLES} parameter sets drawn from the identification's "
+                f"covariance ({v.refused_draws} unphysical draws refused), each simulated on the same inputs; "
+                "mean and 95 % interval:", "", "| excitation | SEAT sim | 95 % interval | travel sim [mm] | "
+                "95 % interval [mm] |", "|---|---|---|---|---|"]
+        for exc, (s, d) in v.intervals.items():
+            out.append(f"| {exc} | {s.mean:.4f} | {s.low:.4f} – {s.high:.4f} | {d.mean * 1e3:.2f} | "
+                       f"{d.low * 1e3:.2f} – {d.high * 1e3:.2f} |")
+        out.append("")
+    out += ["Spreads over the runs (largest deviation of a run from the mean):", ""]
+    for c in v.conditions:
+        if c.seat == SEAT and c.load == LOAD:
+            out.append(f"- {c.excitation}: SEAT measured {c.mean('seat', 'measured').spread:.1%}, simulated "
+                       f"{c.mean('seat', 'simulated').spread:.1%}; travel measured "
+                       f"{c.mean('travel', 'measured').spread:.1%}, simulated "
+                       f"{c.mean('travel', 'simulated').spread:.1%}")
+    out += ["", "### Regression: the Appendix A conventional seat on the same inputs", ""]
+    for exc, (s, d) in v.appendix_a.items():
+        out.append(f"- {exc}: SEAT {s:.4f}, travel {d * 1e3:.1f} mm")
+    out += ["", "## Checks", "", "```", *[c.line() for c in v.checks], "```", "",
+            "## Every condition", "", "| seat | load [kg] | excitation | runs | SEAT meas | SEAT sim | "
+            "SEAT spectral (meas) | travel meas [mm] | travel sim [mm] | a_wP [m/s²] | a_wS meas | VDV meas "
+            "[m/s^1.75] |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in v.conditions:
+        def m(k, which="measured", c=c):
+            return c.mean(k, which).mean
+        out.append(f"| {c.seat} | {c.load:g} | {c.excitation} | {len(c.runs)} | {m('seat'):.3f} | "
+                   f"{m('seat', 'simulated'):.3f} | {m('seat_spectral'):.3f} | {m('travel') * 1e3:.1f} | "
+                   f"{m('travel', 'simulated') * 1e3:.1f} | {m('a_w_platform'):.3f} | {m('a_w_seat'):.3f} | "
+                   f"{m('vdv_seat'):.2f} |")
+    out += ["", "## Exposure (Directive 2002/44/EC)", "",
+            "The seat value corrected to the class's intended input (ISO 10326-1: a*_wS = SEAT · a*_wP, "
+            "a*_wP the Wk-weighted r.m.s. of the class's target PSD); A(8) for 8 h a day; the exposure "
+            f"time to the action value ({ACTION_VALUE} m/s²) and the limit value ({LIMIT_VALUE} m/s²).", "",
+            "| seat | load [kg] | class | a*_wP [m/s²] | SEAT (meas) | a*_wS [m/s²] | A(8) [m/s²] | to action | "
+            "to limit |", "|---|---|---|---|---|---|---|---|---|"]
+    for c in v.conditions:
+        if c.excitation not in CLASSES:
+            continue
+        a_wp = intended_a_w(c.excitation)
+        s = c.mean("seat", "measured").mean
+        a_ws = s * a_wp
+        out.append(f"| {c.seat} | {c.load:g} | {c.excitation} | {a_wp:.3f} | {s:.3f} | {a_ws:.3f} | "
+                   f"{a8(a_ws):.3f} | {_hours(time_to_reach(ACTION_VALUE, a_ws))} | "
+                   f"{_hours(time_to_reach(LIMIT_VALUE, a_ws))} |")
+    if v.resonances:
+        out += ["", "## Damping test (sine sweep)", "", "| recording | seat | load [kg] | f measured [Hz] | "
+                "|H1| measured | f simulated [Hz] | |H1| simulated |", "|---|---|---|---|---|---|---|"]
+        out += [f"| {r.path.name} | {r.seat} | {r.load:g} | {r.f_measured:.3f} | {r.H_measured:.3f} | "
+                f"{r.f_simulated:.3f} | {r.H_simulated:.3f} |" for r in v.resonances]
+    out += ["", "## Figures", "", "![Fig. 7](figures/fig7_conventional_100kg.png)", "",
+            "![time series](figures/time_series_conventional_100kg.png)", "",
+            "![Fig. 15](figures/fig15_50kg.png)", "", "![Fig. 16](figures/fig16_120kg.png)", ""]
+    return "\n".join(out)
+
+
+def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figures: bool = True) -> Path:
+    """Write the validation's files to ``out`` (via ``<out>.partial``; an earlier one kept as ``.previous``)."""
+    tmp = out.with_name(out.name + ".partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    (tmp / "table1.csv").write_text(to_csv(v.table), encoding="utf-8")
+    (tmp / "table1.md").write_text(to_markdown(v.table), encoding="utf-8")
+    (tmp / "conditions.csv").write_text(conditions_csv(v), encoding="utf-8")
+    (tmp / "checks.txt").write_text("\n".join(c.line() for c in v.checks) + "\n", encoding="utf-8")
+    (tmp / "report.md").write_text(report_md(v, recordings_dir, parameters), encoding="utf-8")
+    if figures:
+        from pipeline.validation_figures import draw_all
+
+        draw_all(v, tmp / "figures")
+    if out.exists():
+        previous = out.with_name(out.name + ".previous")
+        shutil.rmtree(previous, ignore_errors=True)
+        out.rename(previous)
+    tmp.rename(out)
+    return out

@@ -1,0 +1,131 @@
+"""Figures of ``make validate``: the paper's Fig. 7 (conventional, 100 kg, measured against
+simulated), time-series excerpts, and Figs. 15-16 (conventional against modified at 50 and 120 kg)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from validation.table1 import EXCITATIONS, Condition
+
+F_RANGE = (0.5, 20.0)  # Hz, drawn
+EXCERPT_S = (60.0, 70.0)  # s, the time-series window
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _find(conds: list[Condition], seat: str, load: float, exc: str) -> Condition | None:
+    return next((c for c in conds if (c.seat, c.load, c.excitation) == (seat, load, exc)), None)
+
+
+def _mean_spectra(c: Condition, which: str):
+    q = [getattr(r, which) for r in c.runs]
+    f = q[0].f
+    return (f, np.mean([x.psd_platform for x in q], axis=0), np.mean([x.psd_seat for x in q], axis=0),
+            np.mean([x.transmissibility.Ha for x in q], axis=0),
+            np.mean([np.abs(x.transmissibility.H1) for x in q], axis=0),
+            np.mean([x.transmissibility.coherence for x in q], axis=0))
+
+
+def fig7(conds: list[Condition], path: Path) -> None:
+    plt = _plt()
+    fig, axes = plt.subplots(len(EXCITATIONS), 2, figsize=(12, 10), squeeze=False)
+    for row, exc in zip(axes, EXCITATIONS, strict=True):
+        c = _find(conds, "conventional", 100.0, exc)
+        if c is None:
+            row[0].set_title(f"{exc}: no runs")
+            continue
+        f, g_p, g_s, ha, h1, coh = _mean_spectra(c, "measured")
+        _, _, g_sim, ha_sim, _, _ = _mean_spectra(c, "simulated")
+        m = (f >= F_RANGE[0]) & (f <= F_RANGE[1])
+        row[0].semilogy(f[m], g_p[m], "k:", lw=0.8, label="platform")
+        row[0].semilogy(f[m], g_s[m], "-", lw=0.9, label="seat, measured")
+        row[0].semilogy(f[m], g_sim[m], "--", lw=0.9, label="seat, simulated")
+        row[0].set_ylabel("PSD [(m/s²)²/Hz]")
+        row[0].set_title(f"{exc}: acceleration PSDs (mean of {len(c.runs)} runs)")
+        row[0].legend(fontsize=8)
+        row[1].plot(f[m], ha[m], "-", lw=0.9, label="Ha measured")
+        row[1].plot(f[m], ha_sim[m], "--", lw=0.9, label="Ha simulated")
+        row[1].plot(f[m], h1[m], ":", lw=0.9, label="|H1| measured")
+        row[1].plot(f[m], coh[m], color="0.6", lw=0.7, label="coherence (measured)")
+        row[1].set_ylabel("transmissibility [-]")
+        row[1].set_title(f"{exc}: transmissibility")
+        row[1].legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("frequency [Hz]")
+    fig.suptitle("Fig. 7: conventional seat, 100 kg, measured against simulated")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def time_series(conds: list[Condition], path: Path) -> None:
+    plt = _plt()
+    fig, axes = plt.subplots(len(EXCITATIONS), 2, figsize=(12, 9), squeeze=False)
+    for row, exc in zip(axes, EXCITATIONS, strict=True):
+        c = _find(conds, "conventional", 100.0, exc)
+        if c is None:
+            continue
+        r = c.runs[0]
+        w = (r.t >= EXCERPT_S[0]) & (r.t < EXCERPT_S[1])
+        row[0].plot(r.t[w], r.signals["a_platform"][w], "k:", lw=0.6, label="platform")
+        row[0].plot(r.t[w], r.signals["a_seat"][w], lw=0.8, label="seat, measured")
+        row[0].plot(r.t[w], r.signals["a_seat_sim"][w], "--", lw=0.8, label="seat, simulated")
+        row[0].set_ylabel("acceleration [m/s²]")
+        row[0].set_title(f"{exc}, {r.path.name}")
+        row[0].legend(fontsize=8)
+        z, z_sim = r.signals["z"], r.signals["z_sim"]
+        row[1].plot(r.t[w], (z[w] - np.mean(z)) * 1e3, lw=0.8, label="measured")
+        row[1].plot(r.t[w], (z_sim[w] - np.mean(z_sim)) * 1e3, "--", lw=0.8, label="simulated")
+        row[1].set_ylabel("relative displacement - mean [mm]")
+        row[1].legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def loads_figure(conds: list[Condition], load: float, path: Path, title: str) -> None:
+    plt = _plt()
+    fig, axes = plt.subplots(len(EXCITATIONS), 2, figsize=(12, 10), squeeze=False)
+    for row, exc in zip(axes, EXCITATIONS, strict=True):
+        for seat_name, style in (("conventional", "-"), ("modified", "--")):
+            c = _find(conds, seat_name, load, exc)
+            if c is None:
+                continue
+            f, g_p, g_s, ha, _, _ = _mean_spectra(c, "measured")
+            m = (f >= F_RANGE[0]) & (f <= F_RANGE[1])
+            if seat_name == "conventional":
+                row[0].semilogy(f[m], g_p[m], "k:", lw=0.8, label="platform")
+            row[0].semilogy(f[m], g_s[m], style, lw=0.9, label=seat_name)
+            row[1].plot(f[m], ha[m], style, lw=0.9, label=seat_name)
+        row[0].set_ylabel("PSD [(m/s²)²/Hz]")
+        row[0].set_title(f"{exc}: measured acceleration PSDs")
+        row[1].set_ylabel("Ha [-]")
+        row[1].axvline(4.0, color="0.7", lw=0.7)
+        row[1].set_title(f"{exc}: measured transmissibility")
+        for ax in row:
+            ax.legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("frequency [Hz]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def draw_all(v, folder: Path) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    fig7(v.conditions, folder / "fig7_conventional_100kg.png")
+    time_series(v.conditions, folder / "time_series_conventional_100kg.png")
+    loads_figure(v.conditions, 50.0, folder / "fig15_50kg.png", "Fig. 15: conventional against modified, 50 kg")
+    loads_figure(v.conditions, 120.0, folder / "fig16_120kg.png", "Fig. 16: conventional against modified, 120 kg")

@@ -1,0 +1,140 @@
+"""The checks ``make validate`` passes or fails on, each with its figure and its limit.
+
+- Table 1 regression (issue 5 item 4): the conventional seat with the Appendix A values,
+  simulated on our EM3 and EM6 inputs (the recorded platform accelerations of the conventional
+  100 kg runs), against the paper's simulated SEAT and travel. WNP's level was calibrated to the
+  paper's travel (:mod:`validation.calibration`), so its travel is a check of that calibration on
+  other realisations, and its SEAT, a check of the assumed spectrum's shape, is reported without
+  a verdict.
+- The identified model against the measurement, per condition.
+- ISO 10326-1: each run's a_w within ±5 % of the runs' mean; each input within its class.
+- The loads (§5.3): the modified seat transmits less than the conventional below 4 Hz at 50 and
+  120 kg, the more so at 120 kg.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from validation.metrics import band_transmissibility
+from validation.table1 import LOAD, PAPER, Condition
+
+SEAT_TOLERANCE = 0.06  # Table 1's simulated SEAT, EM3 and EM6 (the issue asks 10 %; the model allows 6 %)
+TRAVEL_TOLERANCE = 0.25  # Table 1's simulated peak-to-peak travel, EM3 and EM6 (a peak of a random record)
+WNP_TRAVEL_TOLERANCE = 0.10  # the calibrated WNP level on the rig's own realisations
+# identified model against measured SEAT: the paper's model reached 3 % on its rig; on the virtual
+# rig the 4 kg shear inertia the model omits lowers the measured SEAT by 3-7 % (bench.shear_inertia)
+MODEL_SEAT_TOLERANCE = 0.08
+MODEL_TRAVEL_TOLERANCE = 0.15  # identified model against measured travel (the paper's model: 9 %)
+LOADS_BAND = (0.5, 4.0)  # Hz, "improved up to a frequency of about 4 Hz"
+LOADS_EXCITATIONS = ("WNP", "EM3")  # where the paper shows the effect
+LOADS = (50.0, 120.0)
+
+
+@dataclass(frozen=True)
+class Check:
+    """One check: ``passed`` is None for a figure reported without a verdict."""
+
+    name: str
+    passed: bool | None
+    detail: str
+
+    def line(self) -> str:
+        verdict = {True: "pass", False: "FAIL", None: "report"}[self.passed]
+        return f"{verdict:6s} {self.name}: {self.detail}"
+
+
+def _relative(value: float, reference: float) -> float:
+    return value / reference - 1
+
+
+def table1_regression(appendix_a: dict[str, tuple[float, float]]) -> list[Check]:
+    """``appendix_a``: excitation → (mean SEAT, mean travel [m]) of the Appendix A conventional seat
+    on the recorded inputs."""
+    out = []
+    for exc, (seat, travel) in appendix_a.items():
+        if exc not in PAPER:
+            continue
+        p_seat, p_travel = PAPER[exc][0], PAPER[exc][1] * 1e-3
+        e_seat, e_travel = _relative(seat, p_seat), _relative(travel, p_travel)
+        if exc == "WNP":
+            out.append(Check("Table 1 WNP travel (level calibrated to it)", abs(e_travel) <= WNP_TRAVEL_TOLERANCE,
+                             f"{travel * 1e3:.1f} mm against the paper's {p_travel * 1e3:g} mm, {e_travel:+.1%} "
+                             f"(limit ±{WNP_TRAVEL_TOLERANCE:.0%})"))
+            out.append(Check("Table 1 WNP SEAT (the assumed spectrum's shape)", None,
+                             f"{seat:.3f} against the paper's {p_seat:.3f}, {e_seat:+.1%}"))
+            continue
+        out.append(Check(f"Table 1 {exc} SEAT, Appendix A seat", abs(e_seat) <= SEAT_TOLERANCE,
+                         f"{seat:.3f} against the paper's {p_seat:.3f}, {e_seat:+.1%} (limit ±{SEAT_TOLERANCE:.0%})"))
+        out.append(Check(f"Table 1 {exc} travel, Appendix A seat", abs(e_travel) <= TRAVEL_TOLERANCE,
+                         f"{travel * 1e3:.1f} mm against the paper's {p_travel * 1e3:g} mm, {e_travel:+.1%} "
+                         f"(limit ±{TRAVEL_TOLERANCE:.0%})"))
+    return out
+
+
+def model_against_measurement(conds: list[Condition]) -> list[Check]:
+    out = []
+    for c in conds:
+        s_sim, s_meas = c.mean("seat", "simulated").mean, c.mean("seat", "measured").mean
+        d_sim, d_meas = c.mean("travel", "simulated").mean, c.mean("travel", "measured").mean
+        e_s, e_d = _relative(s_sim, s_meas), _relative(d_sim, d_meas)
+        name = f"{c.seat} {c.load:g} kg {c.excitation}"
+        out.append(Check(f"identified model, SEAT, {name}", abs(e_s) <= MODEL_SEAT_TOLERANCE,
+                         f"{s_sim:.3f} simulated, {s_meas:.3f} measured, {e_s:+.1%} "
+                         f"(limit ±{MODEL_SEAT_TOLERANCE:.0%})"))
+        out.append(Check(f"identified model, travel, {name}", abs(e_d) <= MODEL_TRAVEL_TOLERANCE,
+                         f"{d_sim * 1e3:.1f} mm simulated, {d_meas * 1e3:.1f} mm measured, {e_d:+.1%} "
+                         f"(limit ±{MODEL_TRAVEL_TOLERANCE:.0%})"))
+    return out
+
+
+def iso_10326(conds: list[Condition]) -> list[Check]:
+    out = []
+    for c in conds:
+        name = f"{c.seat} {c.load:g} kg {c.excitation}"
+        a_w = c.mean("a_w_seat", "measured")
+        enough = len(c.runs) >= 3
+        out.append(Check(f"ISO 10326-1 runs, {name}", a_w.consistent and enough,
+                         f"{len(c.runs)} runs, seat a_w {a_w.mean:.3f} m/s², largest deviation {a_w.spread:.1%} "
+                         "(limit ±5 %, at least 3 runs)"))
+        bad = [f"{r.path.name}: {'; '.join(r.conformance.problems)}" for r in c.runs
+               if r.conformance is not None and not r.conformance.ok]
+        unknown = [r.path.name for r in c.runs if r.conformance is None]
+        worst = max((r.conformance.worst_psd_deviation for r in c.runs if r.conformance), default=float("nan"))
+        detail = (f"worst PSD deviation {worst:.1%} of the peak (limit 10 %)" if not bad and not unknown
+                  else "; ".join(bad + [f"{u}: excitation is not a known class" for u in unknown]))
+        out.append(Check(f"input class, {name}", not bad and not unknown, detail))
+    return out
+
+
+def band_ratio(c: Condition) -> float:
+    """Measured seat/platform r.m.s. ratio in :data:`LOADS_BAND`, mean over the runs."""
+    return float(np.mean([band_transmissibility(r.signals["a_platform"], r.signals["a_seat"],
+                                                r.meta.sample_rate, LOADS_BAND) for r in c.runs]))
+
+
+def loads(conds: list[Condition]) -> list[Check]:
+    """§5.3: modified below conventional in LOADS_BAND at both loads, with the larger gain at 120 kg."""
+    by = {(c.seat, c.load, c.excitation): c for c in conds}
+    out = []
+    for exc in LOADS_EXCITATIONS:
+        gains = {}
+        for m in LOADS:
+            conv, mod = by.get(("conventional", m, exc)), by.get(("modified", m, exc))
+            if conv is None or mod is None:
+                out.append(Check(f"loads, {exc} {m:g} kg", False, "needs shaker runs of both seats at this load"))
+                continue
+            t_c, t_m = band_ratio(conv), band_ratio(mod)
+            gains[m] = 1 - t_m / t_c
+            out.append(Check(f"loads, {exc} {m:g} kg: modified transmits less below {LOADS_BAND[1]:g} Hz",
+                             t_m < t_c, f"{LOADS_BAND[0]:g}-{LOADS_BAND[1]:g} Hz r.m.s. ratio {t_m:.3f} modified, "
+                             f"{t_c:.3f} conventional (gain {gains[m]:.1%})"))
+        if len(gains) == 2:
+            out.append(Check(f"loads, {exc}: the larger gain at {LOADS[1]:g} kg", gains[LOADS[1]] > gains[LOADS[0]],
+                             f"{gains[LOADS[1]]:.1%} at {LOADS[1]:g} kg, {gains[LOADS[0]]:.1%} at {LOADS[0]:g} kg"))
+    return out
+
+
+__all__ = ["LOAD", "Check", "iso_10326", "loads", "model_against_measurement", "table1_regression"]

@@ -1,0 +1,134 @@
+"""The validation stage: each shaker recording against the identified seat driven by its platform.
+
+For a recording of seat ``conventional`` or ``modified`` at load m, the identified parameter set
+(with the reservoir open for the modified seat) is simulated on the recorded platform
+acceleration, less its mean (an accelerometer's offset, which on a shaker that does not drift is
+the only mean there is), from static equilibrium at ride height. Measurement and simulation give
+the same quantities (:class:`Quantities`), and their relative errors follow.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import recordings
+import seat
+from recordings.excitation import Conformance, conformance
+from validation.metrics import (
+    Transmissibility,
+    peak_to_peak,
+    rms,
+    spectral_seat_factor,
+    transmissibility,
+    weighted_rms,
+)
+from validation.weighting import weight
+
+STAGE = "validation"
+
+
+class ValidationError(Exception):
+    """A validation stage cannot go on; the message names the stage, the file and what to check."""
+
+    def __init__(self, stage: str, message: str):
+        super().__init__(f"{stage}: {message}")
+        self.stage = stage
+
+
+@dataclass(frozen=True)
+class Quantities:
+    """What ISO 10326-1 and the paper report of one shaker run (SI units)."""
+
+    a_w_platform: float  # m/s², Wk-weighted r.m.s.
+    a_w_seat: float  # m/s²
+    seat: float  # SEAT, time domain
+    seat_spectral: float  # SEAT from the PSDs (cross-check)
+    vdv_seat: float  # m/s^1.75, (∫ a_w⁴ dt)^¼ (ISO 2631-1 eq. 8)
+    rms_seat: float  # m/s², unweighted r.m.s. of the seat acceleration (eq. 22)
+    travel: float  # m, peak-to-peak relative displacement (eq. 23)
+    f: np.ndarray  # Hz, Welch frequencies
+    psd_platform: np.ndarray  # (m/s²)²/Hz
+    psd_seat: np.ndarray  # (m/s²)²/Hz
+    transmissibility: Transmissibility
+
+
+def quantities(platform_acc: np.ndarray, seat_acc: np.ndarray, z: np.ndarray, fs: float,
+               a_w_platform: float | None = None) -> Quantities:
+    """The quantities of one run from its platform and seat accelerations and relative displacement
+    (``a_w_platform``, when known, saves weighting the platform again)."""
+    a_wp = weighted_rms(platform_acc, fs) if a_w_platform is None else a_w_platform
+    seat_w = weight(seat_acc, fs)
+    a_ws = rms(seat_w)
+    t = transmissibility(platform_acc, seat_acc, fs)
+    return Quantities(a_wp, a_ws, a_ws / a_wp, spectral_seat_factor(t.f, t.G_xx, t.G_yy),
+                      float(np.sum(seat_w**4) / fs) ** 0.25, rms(seat_acc - np.mean(seat_acc)), peak_to_peak(z),
+                      t.f, t.G_xx, t.G_yy, t)
+
+
+@dataclass(frozen=True)
+class RunComparison:
+    """One shaker recording: measured, simulated, and its input's check against its class."""
+
+    path: Path
+    meta: recordings.TestMeta
+    measured: Quantities
+    simulated: Quantities
+    conformance: Conformance | None  # None when the excitation is not a known class
+    t: np.ndarray  # s
+    signals: dict[str, np.ndarray]  # a_platform, a_seat, z measured; a_seat_sim, z_sim simulated
+
+    @property
+    def seat_error(self) -> float:
+        """(simulated - measured) / measured SEAT."""
+        return self.simulated.seat / self.measured.seat - 1
+
+    @property
+    def travel_error(self) -> float:
+        return self.simulated.travel / self.measured.travel - 1
+
+
+REQUIRED = ("a_platform", "a_seat", "z")
+
+
+def seat_for(p: seat.SeatParameters, meta: recordings.TestMeta) -> seat.SeatParameters:
+    """The parameter set of the seat a recording names: the reservoir open only for ``modified``."""
+    if meta.seat not in ("conventional", "modified"):
+        raise ValidationError(STAGE, f"seat {meta.seat!r} of the recording is neither conventional nor modified")
+    return p.replace(reservoir=meta.seat == "modified", name=meta.seat)
+
+
+def simulate_run(p: seat.SeatParameters, platform_acc: np.ndarray, fs: float, load: float) -> tuple[np.ndarray, ...]:
+    """(seat acceleration [m/s²], relative displacement [m]) of ``p`` on the platform acceleration."""
+    out = seat.simulate(p, platform_acc - np.mean(platform_acc), fs, load)
+    return out["x_ddot"].to_numpy(), out["z"].to_numpy()
+
+
+def compare(path: Path, p: seat.SeatParameters) -> RunComparison:
+    """Measured against simulated for the shaker recording at ``path``."""
+    try:
+        rec = recordings.read(path)
+    except recordings.RecordingError as exc:
+        raise ValidationError(STAGE, str(exc)) from None
+    missing = [c for c in REQUIRED if c not in rec.data.columns]
+    if missing:
+        raise ValidationError(STAGE, f"{path}: shaker recording lacks channel(s) {', '.join(missing)}")
+    fs, load = rec.meta.sample_rate, rec.meta.load_mass
+    if not load > 0:
+        raise ValidationError(STAGE, f"{path}: load_mass {load!r} kg; a shaker run needs the seat's load")
+    a_p, a_s, z = (rec.data[c].to_numpy() for c in REQUIRED)
+    try:
+        a_sim, z_sim = simulate_run(seat_for(p, rec.meta), a_p, fs, load)
+    except (seat.InputError, seat.ParameterError) as exc:
+        raise ValidationError(STAGE, f"{path}: {exc}") from None
+    try:
+        check = conformance(a_p, fs, rec.meta.excitation) if rec.meta.excitation else None
+    except recordings.RecordingError:
+        check = None
+    measured = quantities(a_p, a_s, z, fs)
+    simulated = quantities(a_p, a_sim, z_sim, fs, measured.a_w_platform)
+    return RunComparison(path, rec.meta, measured, simulated, check,
+                         rec.data.index.to_numpy(),
+                         {"a_platform": a_p, "a_seat": a_s, "z": z, "a_seat_sim": a_sim, "z_sim": z_sim})

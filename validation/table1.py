@@ -1,0 +1,90 @@
+"""The paper's Table 1 (conventional seat, 100 kg; §3.5) and our rows of it.
+
+Table 1 of the paper, simulated and measured SEAT and peak-to-peak relative displacement ("maximum
+relative displacement", DESIGN §Physics 9) and their relative errors |sim - meas| / meas.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass
+
+from validation.metrics import RunMean, run_mean
+from validation.shaker import RunComparison
+
+EXCITATIONS = ("WNP", "EM3", "EM6")
+SEAT, LOAD = "conventional", 100.0
+
+# excitation: (SEAT simulated, travel simulated [mm], SEAT measured, travel measured [mm])
+PAPER = {"WNP": (0.484, 71.0, 0.500, 68.0), "EM3": (0.766, 84.0, 0.789, 83.0), "EM6": (0.389, 10.0, 0.388, 11.0)}
+
+COLUMNS = ("excitation", "seat_sim", "seat_meas", "disp_sim_mm", "disp_meas_mm", "seat_err_pct", "disp_err_pct",
+           "paper_seat_sim", "paper_seat_meas", "paper_disp_sim_mm", "paper_disp_meas_mm")
+
+
+@dataclass(frozen=True)
+class Condition:
+    """The runs of one seat, load and excitation, as ISO 10326-1 means over runs."""
+
+    seat: str
+    load: float
+    excitation: str
+    runs: tuple[RunComparison, ...]
+
+    def mean(self, what: str, which: str) -> RunMean:
+        """``what`` (a :class:`~validation.shaker.Quantities` field) of ``which`` ("measured" or
+        "simulated") as the mean over the runs."""
+        return run_mean([getattr(getattr(r, which), what) for r in self.runs])
+
+
+def conditions(runs: list[RunComparison]) -> list[Condition]:
+    """The runs grouped by seat, load and excitation (ordered: seat, load, the paper's excitations first)."""
+    groups: dict[tuple[str, float, str], list[RunComparison]] = {}
+    for r in sorted(runs, key=lambda r: r.meta.run):
+        groups.setdefault((r.meta.seat, r.meta.load_mass, r.meta.excitation), []).append(r)
+    order = {e: k for k, e in enumerate(EXCITATIONS)}
+    keys = sorted(groups, key=lambda k: (k[0], k[1] != LOAD, k[1], order.get(k[2], 99), k[2]))
+    return [Condition(*k, tuple(groups[k])) for k in keys]
+
+
+def rows(conds: list[Condition]) -> list[dict[str, float | str]]:
+    """Table 1's rows: the conventional seat at 100 kg, one per excitation the recordings hold."""
+    out = []
+    for c in conds:
+        if c.seat != SEAT or c.load != LOAD or c.excitation not in PAPER:
+            continue
+        s_sim, s_meas = c.mean("seat", "simulated").mean, c.mean("seat", "measured").mean
+        d_sim, d_meas = c.mean("travel", "simulated").mean * 1e3, c.mean("travel", "measured").mean * 1e3
+        paper = PAPER[c.excitation]
+        out.append({"excitation": c.excitation, "seat_sim": s_sim, "seat_meas": s_meas,
+                    "disp_sim_mm": d_sim, "disp_meas_mm": d_meas,
+                    "seat_err_pct": 100 * abs(s_sim - s_meas) / s_meas,
+                    "disp_err_pct": 100 * abs(d_sim - d_meas) / d_meas,
+                    "paper_seat_sim": paper[0], "paper_seat_meas": paper[2],
+                    "paper_disp_sim_mm": paper[1], "paper_disp_meas_mm": paper[3]})
+    out.sort(key=lambda r: EXCITATIONS.index(r["excitation"]))
+    return out
+
+
+def to_csv(table: list[dict[str, float | str]]) -> str:
+    """The rows as CSV with :data:`COLUMNS`, numbers to 6 significant digits."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(COLUMNS)
+    for r in table:
+        w.writerow([r[c] if isinstance(r[c], str) else f"{r[c]:.6g}" for c in COLUMNS])
+    return buf.getvalue()
+
+
+def to_markdown(table: list[dict[str, float | str]]) -> str:
+    """Table 1 as the paper lays it out, ours beside the paper's."""
+    lines = ["| excitation | SEAT sim | SEAT meas | travel sim [mm] | travel meas [mm] | SEAT error [%] | "
+             "travel error [%] | paper: SEAT sim | SEAT meas | travel sim [mm] | travel meas [mm] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in table:
+        lines.append(f"| {r['excitation']} | {r['seat_sim']:.3f} | {r['seat_meas']:.3f} | {r['disp_sim_mm']:.1f} | "
+                     f"{r['disp_meas_mm']:.1f} | {r['seat_err_pct']:.1f} | {r['disp_err_pct']:.1f} | "
+                     f"{r['paper_seat_sim']:.3f} | {r['paper_seat_meas']:.3f} | {r['paper_disp_sim_mm']:g} | "
+                     f"{r['paper_disp_meas_mm']:g} |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,73 @@
+"""Frequency weighting Wk (vertical, seated) of ISO 2631-1:1997 Annex A / ISO 8041-1:2017 Table 3.
+
+H(s) = Hh·Hl·Ht·Hs with s = j2πf (``../shared/standards.md`` §1): a band-limiting high-pass
+(0.4 Hz) and low-pass (100 Hz), the acceleration-velocity transition (12.5 Hz) and the upward
+step (2.37 / 3.35 Hz). The weighting is applied in the frequency domain with the exact analogue
+response, so no bilinear-transform error enters at any sample rate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy import fft
+
+
+@dataclass(frozen=True)
+class Weighting:
+    """Corner frequencies [Hz] and quality factors of one ISO 2631-1 weighting (inf: stage off)."""
+
+    name: str
+    f1: float
+    f2: float
+    f3: float
+    f4: float
+    Q4: float
+    f5: float
+    Q5: float
+    f6: float
+    Q6: float
+    K: float = 1.0
+
+    def response(self, f: np.ndarray | float) -> np.ndarray:
+        """Complex response H(j2πf) at frequencies f [Hz] (0 at f = 0)."""
+        f = np.asarray(f, dtype=float)
+        s = 2j * np.pi * f
+        w = {k: 2 * np.pi * getattr(self, k) for k in ("f1", "f2", "f3", "f4", "f5", "f6")}
+        q1 = q2 = 1 / np.sqrt(2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            h = 1 / (1 + w["f1"] / (q1 * s) + (w["f1"] / s) ** 2)  # high-pass
+            h = h / (1 + s / (q2 * w["f2"]) + (s / w["f2"]) ** 2)  # low-pass
+            h = h * self.K * (1 + s / w["f3"]) / (1 + s / (self.Q4 * w["f4"]) + (s / w["f4"]) ** 2)
+            if np.isfinite(self.f5):
+                h = h * ((1 + s / (self.Q5 * w["f5"]) + (s / w["f5"]) ** 2)
+                         / (1 + s / (self.Q6 * w["f6"]) + (s / w["f6"]) ** 2) * (w["f5"] / w["f6"]) ** 2)
+        return np.where(f == 0, 0.0, h)
+
+
+WK = Weighting("Wk", 0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91)
+WD = Weighting("Wd", 0.4, 100.0, 2.0, 2.0, 0.63, np.inf, 1.0, np.inf, 1.0)
+
+
+def wk(f: np.ndarray | float) -> np.ndarray:
+    """Complex Wk response at frequencies ``f`` [Hz] (ISO 2631-1 Annex A; |wk(4)| ≈ 0.967)."""
+    return WK.response(f)
+
+
+def weight(x: np.ndarray, fs: float, weighting: Weighting = WK) -> np.ndarray:
+    """The signal ``x`` (sampled at ``fs`` Hz) through the weighting, applied as its exact
+    analogue response on the FFT of the record, zero-padded to twice its length so that the
+    filter's memory does not wrap around the record's ends."""
+    x = np.asarray(x, dtype=float)
+    n = fft.next_fast_len(2 * x.size, real=True)
+    return fft.irfft(fft.rfft(x, n) * _response_on_grid(weighting, n, float(fs)), n)[: x.size]
+
+
+@lru_cache(maxsize=8)
+def _response_on_grid(weighting: Weighting, n: int, fs: float) -> np.ndarray:
+    """The weighting on the rfft grid of ``n`` samples at ``fs`` (runs of one length share it)."""
+    h = weighting.response(fft.rfftfreq(n, 1.0 / fs))
+    h.flags.writeable = False
+    return h
