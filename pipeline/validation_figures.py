@@ -56,7 +56,8 @@ def fig7(conds: list[Condition], path: Path) -> None:
         row[1].plot(f[m], ha_sim[m], "--", lw=0.9, label="Ha simulated")
         row[1].plot(f[m], h1[m], ":", lw=0.9, label="|H1| measured")
         row[1].plot(f[m], coh[m], color="0.6", lw=0.7, label="coherence (measured)")
-        row[1].set_ylabel("transmissibility [-]")
+        row[1].set_yscale("log")
+        row[1].set_ylabel("transmissibility, coherence [-]")
         row[1].set_title(f"{exc}: transmissibility")
         row[1].legend(fontsize=8)
     for ax in axes[-1]:
@@ -110,6 +111,7 @@ def loads_figure(conds: list[Condition], load: float, path: Path, title: str) ->
             row[1].plot(f[m], ha[m], style, lw=0.9, label=seat_name)
         row[0].set_ylabel("PSD [(m/s²)²/Hz]")
         row[0].set_title(f"{exc}: measured acceleration PSDs")
+        row[1].set_yscale("log")
         row[1].set_ylabel("Ha [-]")
         row[1].axvline(4.0, color="0.7", lw=0.7)
         row[1].set_title(f"{exc}: measured transmissibility")

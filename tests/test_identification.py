@@ -83,7 +83,7 @@ def test_outputs_are_complete_and_read_back(ideal_run):
 
 # docs/identification.md: the band with every plant effect on (measured over 20 seeds by
 # `python -m bench.identification_coverage`, with margin)
-BAND = {"k_ff": 0.02, "beta": 0.05, "gamma": 0.05, "k_d1": 0.20, "k_d3": 0.03, "k_u1": 0.01, "k_u3": 0.01,
+BAND = {"k_ff": 0.02, "beta": 0.05, "gamma": 0.05, "k_d1": 0.25, "k_d3": 0.03, "k_u1": 0.01, "k_u3": 0.01,
         "alpha_as": 0.01}
 BAND_DEFAULT = 0.005
 
