@@ -38,3 +38,7 @@ def main() -> None:
           f"its {len(paths)} recordings ({reading:.1f} s)")
     print("  " + ", ".join(f"{k} {s:.1f} s" for k, s in v.seconds.items()) + ", writing and figures "
           f"{total - sum(v.seconds.values()):.1f} s")
+
+
+if __name__ == "__main__":
+    main()
