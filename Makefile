@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench lint clean recordings identify validate
+.PHONY: setup test bench lint clean recordings identify validate view
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -36,6 +36,11 @@ identify: $(STAMP) $(if $(RECORDINGS),,recordings)
 # when out/identification is missing or was made from other recordings); exit 1 when a check fails
 validate: $(STAMP) $(if $(RECORDINGS),,recordings)
 	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation
+
+# every recording as a Rerun .rrd under out/rerun (the identified seat's simulation overlaid on the
+# shaker runs), opened in the viewer when there is a display; FILES="a.mcap b.mcap" picks recordings
+view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
+	$(BIN)/python -m pipeline view $(FILES) --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/rerun
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

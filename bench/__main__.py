@@ -1,5 +1,5 @@
 """``make bench``: the simulator's speed and its ratio against the solve_ivp reference; then
-recording reads, identification and validation speed, and the simulator's accuracy.
+recording reads, Rerun logging, identification and validation speed, and the simulator's accuracy.
 
 Each timing is the median of several runs after one warm-up (which also loads numba's cache).
 The reference's settings are fixed here: LSODA, rtol 1e-6, absolute tolerances rtol x each
@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 
 import seat
-from bench import accuracy, identification_speed, recordings_io, validation_speed
+from bench import accuracy, identification_speed, recordings_io, rerun_speed, validation_speed
 from bench.timing import median_time
 from tests.reference import simulate_reference
 from tests.signals import band_limited
@@ -40,6 +40,7 @@ def main() -> int:
         print(f"  {p.name:12s} reference {ref:6.2f} s   simulator {ours * 1e3:6.2f} ms   "
               f"ratio {ref / ours:6.0f}x   (target >= {TARGET_RATIO:.0f})")
     recordings_io.main()
+    rerun_speed.main()
     identification_speed.main()
     validation_speed.main()
     accuracy.main()

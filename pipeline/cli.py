@@ -211,6 +211,43 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 1 if v.failed else 0
 
 
+def _cmd_view(args: argparse.Namespace) -> int:
+    import shlex
+
+    from pipeline.view import has_display, open_viewer, viewer_command, write_all
+
+    if args.files:
+        paths = [Path(f) for f in args.files]
+        missing = [p for p in paths if not p.is_file()]
+        if missing:
+            raise RecordingError(f"{missing[0]}: no such recording")
+    else:
+        folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
+        if not args.recordings:
+            _virtual_rig_if_empty(folder)
+        paths = sorted(folder.glob("*.mcap"))
+        if not paths:
+            raise RecordingError(f"{folder}: no recordings (.mcap) to view")
+    p = None
+    if args.parameters.exists():
+        p = seat.load(args.parameters)
+    else:
+        print(f"{args.parameters}: no identified parameter set (make identify); logging the recordings "
+              "without their simulation", file=sys.stderr)
+    files = write_all(paths, args.out, p, progress=sys.stderr.isatty())
+    print(f"{args.out}: {len(files)} .rrd files")
+    few = len(files) <= 8
+    command = " ".join(shlex.quote(c) for c in viewer_command(files if few else []))
+    if not few:
+        command += f" {shlex.quote(str(args.out))}/*.rrd"
+    if args.no_open or not has_display():
+        print(f"open them with: {command}")
+    else:
+        open_viewer(files)
+        print(f"opened in the Rerun viewer ({command})")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -258,6 +295,15 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--samples", type=int, default=40, help="parameter draws for the uncertainty (0: none)")
     val.add_argument("--no-figures", action="store_true")
     val.set_defaults(func=_cmd_validate)
+
+    view = sub.add_parser("view", help="recordings (and their simulation) as Rerun .rrd files, opened in the viewer")
+    view.add_argument("files", nargs="*", metavar="RECORDING", help="recordings to view (default: the folder's)")
+    view.add_argument("--recordings", help=f"folder of recordings (default {DEFAULT_RECORDINGS})")
+    view.add_argument("--parameters", type=Path, default=Path("out/identification/parameters.toml"),
+                      help="identified parameter set whose simulation is overlaid on the shaker runs")
+    view.add_argument("--out", type=Path, default=Path("out/rerun"))
+    view.add_argument("--no-open", action="store_true", help="write the files only")
+    view.set_defaults(func=_cmd_view)
 
     imp = sub.add_parser("import-csv", help="import a rig's CSV export as a checked recording")
     imp.add_argument("file")

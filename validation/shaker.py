@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 import recordings
 import seat
@@ -100,9 +101,15 @@ def seat_for(p: seat.SeatParameters, meta: recordings.TestMeta) -> seat.SeatPara
     return p.replace(reservoir=meta.seat == "modified", name=meta.seat)
 
 
+def simulation(p: seat.SeatParameters, platform_acc: np.ndarray, fs: float, load: float) -> pd.DataFrame:
+    """``seat.simulate`` of ``p`` on a recorded platform acceleration less its mean (every state
+    and force; see the module docstring)."""
+    return seat.simulate(p, platform_acc - np.mean(platform_acc), fs, load)
+
+
 def simulate_run(p: seat.SeatParameters, platform_acc: np.ndarray, fs: float, load: float) -> tuple[np.ndarray, ...]:
     """(seat acceleration [m/s²], relative displacement [m]) of ``p`` on the platform acceleration."""
-    out = seat.simulate(p, platform_acc - np.mean(platform_acc), fs, load)
+    out = simulation(p, platform_acc, fs, load)
     return out["x_ddot"].to_numpy(), out["z"].to_numpy()
 
 
