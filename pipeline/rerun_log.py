@@ -5,7 +5,7 @@ Entities:
 
     /info                       the recording's metadata (text)
     /recording/<channel>        every recorded channel, SI, unit in the series name
-    /simulation/z, x_ddot       shaker runs: the identified seat on the recorded platform
+    /simulation/z, x_ddot       shaker and damping runs: the identified seat on the recorded platform
     /simulation/forces          (validation.shaker.simulation); F_as, F_d, F_ff, F_b [N] together,
     /simulation/pressures, ...  p_as (p_add), T_as (T_add), mdot with the reservoir
     /derived/deflection         z - ride height [m] (characterisation tests that record z)
@@ -36,8 +36,8 @@ from validation.shaker import seat_for, simulation
 
 TIMELINE = "time"
 MEASURED, SIMULATED, LIMIT = (31, 119, 180), (255, 127, 14), (120, 120, 120)
-LOOPS = {"friction": ("z", "F"), "buffers": ("z", "F"), "air_spring": ("h_as", "F"), "damper": ("s_d", "F_d"),
-         "geometry": ("z", "h_as")}
+LOOPS = {"friction": ("z", "F"), "buffers": ("z", "F"), "air_spring": ("h_as", "F"),
+         "air_spring_relaxation": ("h_as", "F"), "damper": ("s_d", "F_d"), "geometry": ("z", "h_as")}
 LOOP_POINTS = 20_000  # the loop's line is decimated to at most this many points
 SPECTRUM_HZ = (0.5, 20.0)
 FORCES = ("F_as", "F_d", "F_ff", "F_b")
@@ -152,7 +152,7 @@ def write_rrd(source: Path, out: Path, p: seat.SeatParameters | None = None) -> 
     rec = recordings.read(source)
     data, fs, kind = rec.data, rec.meta.sample_rate, rec.meta.test_kind
     t = data.index.to_numpy()
-    shaker = kind == "shaker" and {"a_platform", "a_seat", "z"} <= set(data.columns)
+    shaker = kind in ("shaker", "damping") and {"a_platform", "a_seat", "z"} <= set(data.columns)
     sim = simulation(seat_for(p, rec.meta), data["a_platform"].to_numpy(), fs, rec.meta.load_mass) \
         if shaker and p is not None and rec.meta.load_mass > 0 else None
     channels = list(data.columns)
