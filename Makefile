@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench lint clean recordings identify validate view
+.PHONY: setup test bench lint clean recordings identify validate view optimise
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -41,6 +41,11 @@ validate: $(STAMP) $(if $(RECORDINGS),,recordings)
 # shaker runs), opened in the viewer when there is a display; FILES="a.mcap b.mcap" picks recordings
 view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
 	$(BIN)/python -m pipeline view $(FILES) --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/rerun
+
+# the paper's section 5: a 10x10x10 sweep on a dask LocalCluster (SCHEDULER=address for a cluster),
+# response surfaces, eq. 21 over w, the Pareto front, Table 2 -> out/optimisation
+optimise: $(STAMP)
+	$(BIN)/python -m pipeline optimise --out out/optimisation $(if $(SCHEDULER),--scheduler $(SCHEDULER))
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -248,6 +248,40 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_optimise(args: argparse.Namespace) -> int:
+    from optimisation.objective import Constraints
+    from optimisation.sweep import connect
+    from pipeline.optimise import Settings, run, write
+
+    if args.grid < 3:
+        raise seat.ParameterError(f"--grid: {args.grid} values per variable; a cubic surface needs at least 3")
+    if args.duration < 20:
+        raise seat.ParameterError(f"--duration: {args.duration} s; WNP needs at least 20 s")
+    base = _parameters(args.parameters)
+    cons = Constraints(exposure_hours=args.exposure_hours,
+                       travel_limit=None if args.travel_limit_mm is None else args.travel_limit_mm * 1e-3)
+    settings = Settings(grid=args.grid, duration=args.duration, load=args.load, seed=args.seed, constraints=cons)
+    client = None if args.serial else connect(args.scheduler, args.workers)
+    try:
+        o = run(base, settings, client, progress=sys.stderr.isatty())
+    except ValueError as exc:
+        print(f"error: optimise: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if client is not None:
+            client.close()
+    out = write(o, args.out, figures=not args.no_figures)
+    c = o.compromise
+    print(f"{len(o.designs)} designs, {o.executor}, sweep {o.seconds['sweep']:.1f} s; maximum compromise w = "
+          f"{c.w:.3f}: V_add = {c.x[0] * 1e3:.3f} L, C = {c.x[1] * 1e8:.3f} L/(s bar), delta_d = {c.x[2]:.3f}"
+          f" (active bounds: {', '.join(c.active_bounds) or 'none'})")
+    for r in o.table2:
+        print(f"  {r['excitation']}: SEAT {r['seat_conv']:.3f} -> {r['seat_mod']:.3f} ({r['seat_gain_pct']:.1f} %), "
+              f"travel {r['disp_conv_mm']:.1f} -> {r['disp_mod_mm']:.1f} mm ({r['disp_gain_pct']:.1f} %)")
+    print(f"{out}: designs.csv, poly_optimal.csv, optimum.toml, table2.csv, report.md, figures/")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -304,6 +338,23 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--out", type=Path, default=Path("out/rerun"))
     view.add_argument("--no-open", action="store_true", help="write the files only")
     view.set_defaults(func=_cmd_view)
+
+    opt = sub.add_parser("optimise", help="multi-criteria optimisation of the modified seat (paper section 5)")
+    opt.add_argument("--parameters", default="modified", help="the modified seat to optimise (name or file)")
+    opt.add_argument("--grid", type=int, default=10, help="values per decision variable (default 10: 1000 designs)")
+    opt.add_argument("--duration", type=float, default=120.0, help="seconds of WNP per design")
+    opt.add_argument("--load", type=float, default=100.0, help="load mass [kg]")
+    opt.add_argument("--seed", type=int, default=1, help="the WNP realisation")
+    opt.add_argument("--exposure-hours", type=float, default=None,
+                     help="constrain A(8) to 1.15 m/s² for this many hours of exposure a day")
+    opt.add_argument("--travel-limit-mm", type=float, default=None, help="constrain the peak-to-peak travel")
+    opt.add_argument("--scheduler", default=None, help="dask scheduler address (default: $DASK_SCHEDULER_ADDRESS, "
+                     "else a LocalCluster)")
+    opt.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
+    opt.add_argument("--serial", action="store_true", help="no dask: evaluate the designs in this process")
+    opt.add_argument("--out", type=Path, default=Path("out/optimisation"))
+    opt.add_argument("--no-figures", action="store_true")
+    opt.set_defaults(func=_cmd_optimise)
 
     imp = sub.add_parser("import-csv", help="import a rig's CSV export as a checked recording")
     imp.add_argument("file")

@@ -1,0 +1,24 @@
+"""The Pareto front of the two criteria on the simulator itself (a dense sweep, no surrogate)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def non_dominated(f: np.ndarray) -> np.ndarray:
+    """Mask of the rows of ``f`` (n, 2), both to be minimised, that no other row dominates."""
+    f = np.asarray(f, dtype=float)
+    keep = np.ones(len(f), bool)
+    for i in range(len(f)):
+        if keep[i]:
+            dominated = np.all(f[i] <= f, axis=1) & np.any(f[i] < f, axis=1)
+            keep &= ~dominated
+    return keep
+
+
+def excess(points: np.ndarray, front: np.ndarray) -> np.ndarray:
+    """For each point (n, 2), the smallest relative amount by which it is worse than some front
+    point in both criteria: max over criteria of (f - f_front) / f_front, minimised over the
+    front; 0 or less means on or beyond the front."""
+    rel = (points[:, None, :] - front[None, :, :]) / front[None, :, :]
+    return np.min(np.max(rel, axis=2), axis=1)

@@ -1,0 +1,83 @@
+"""Sweeps of designs, serial or on dask.distributed.
+
+On a cluster the excitation is scattered to every worker once, and the designs go out in
+batches that each run for at least :data:`MIN_TASK_S` (a design's simulation takes tens of
+milliseconds, so single-design tasks would spend more on the scheduler than on the seat). The
+results do not depend on how the designs are split: each design's simulation is deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+
+import numpy as np
+import pandas as pd
+
+import seat
+from optimisation.criteria import COLUMNS, evaluate_batch
+from optimisation.design import DISPLAY, NAMES
+
+MIN_TASK_S = 0.1
+SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
+
+
+def frame(designs: np.ndarray, values: np.ndarray) -> pd.DataFrame:
+    """Designs and their criteria as a table (SI columns, plus display-unit columns of the designs)."""
+    df = pd.DataFrame(designs, columns=list(NAMES))
+    for k, c in enumerate(COLUMNS):
+        df[c] = values[:, k]
+    for n in NAMES:
+        unit, factor = DISPLAY[n]
+        if unit != "-":
+            df[f"{n}_{unit.replace('/', '_per_').replace(' ', '_').replace('(', '').replace(')', '')}"] = df[n] * factor
+    return df
+
+
+def serial(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: float) -> np.ndarray:
+    return evaluate_batch(designs, base, acc, fs, load)
+
+
+def batch_size(n_designs: int, n_workers: int, seconds_per_design: float) -> int:
+    """Designs per task: enough for MIN_TASK_S, and about four tasks per worker for balance."""
+    at_least = math.ceil(MIN_TASK_S / max(seconds_per_design, 1e-6))
+    balanced = math.ceil(n_designs / (4 * max(n_workers, 1)))
+    return max(1, at_least, balanced)
+
+
+def on_cluster(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: float,
+               client, progress: bool = False) -> np.ndarray:
+    """The same as :func:`serial`, on the dask client's workers."""
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    t0 = time.perf_counter()
+    first = evaluate_batch(designs[:1], base, acc, fs, load)  # also the time of one design, for batching
+    per_design = time.perf_counter() - t0
+    n_workers = max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
+    size = batch_size(len(designs) - 1, n_workers, per_design)
+    acc_future = client.scatter(acc, broadcast=True)
+    chunks = [(k, designs[k:k + size]) for k in range(1, len(designs), size)]
+    futures = {client.submit(evaluate_batch, chunk, base, acc_future, fs, load, pure=False): k for k, chunk in chunks}
+    out = np.empty((len(designs), len(COLUMNS)))
+    out[0] = first[0]
+    with tqdm(total=len(designs), desc="designs", unit="design", disable=not progress, initial=1) as bar:
+        for future in as_completed(futures):
+            k = futures[future]
+            values = future.result()
+            out[k:k + len(values)] = values
+            bar.update(len(values))
+    return out
+
+
+def connect(scheduler: str | None = None, workers: int = 2):
+    """A dask client: on ``scheduler`` (or $DASK_SCHEDULER_ADDRESS) when given, else a LocalCluster
+    of ``workers`` single-threaded processes on this machine."""
+    from distributed import Client, LocalCluster
+
+    address = scheduler or os.environ.get(SCHEDULER_ENV)
+    if address:
+        return Client(address)
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster)

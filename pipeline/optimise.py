@@ -1,0 +1,231 @@
+"""``make optimise``: the multi-criteria optimisation of the modified seat (paper §§4.4-5.2).
+
+Steps: a grid of designs (V_add, C, δ_d) simulated on one WNP realisation (serial or on dask);
+polynomial response surfaces of both criteria; eq. 21 maximised for w from 0 to 1 (the
+poly-optimal points) and at the weight of maximum compromise, each from 27 starts; the Pareto
+front of the simulated designs, against which the poly-optimal points (simulated too) are
+measured; Table 2 for the optimum; Fig. 9's characteristics.
+
+Output folder (default ``out/optimisation``, written under ``.partial`` and renamed; an earlier
+one kept as ``.previous``): ``designs.csv`` (every evaluated design), ``poly_optimal.csv``,
+``optimum.toml`` (a parameter file the other stages accept), ``table2.csv``, ``report.md`` and
+``figures/``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import seat
+from identification.common import Timer
+from optimisation import characteristics, pareto, surface
+from optimisation import objective as obj
+from optimisation import table2 as t2
+from optimisation.criteria import evaluate_batch
+from optimisation.design import NAMES, PAPER_OPTIMUM, PAPER_WEIGHT, apply, describe, grid, to_unit
+from optimisation.sweep import frame, on_cluster, serial
+from recordings import excitation
+
+WEIGHTS = np.linspace(0.0, 1.0, 21)
+
+
+@dataclass
+class Settings:
+    grid: int = 10  # values per variable
+    duration: float = 120.0  # s of WNP per design
+    fs: float = 1000.0
+    load: float = 100.0  # kg
+    seed: int = 1  # the WNP realisation
+    constraints: obj.Constraints = field(default_factory=obj.Constraints)
+
+
+@dataclass
+class Optimisation:
+    settings: Settings
+    base: seat.SeatParameters
+    designs: pd.DataFrame
+    surfaces: dict[str, surface.Surface]
+    scaling: obj.Scaling
+    poly_optimal: list[obj.Optimum]
+    poly_simulated: np.ndarray  # (len(WEIGHTS), 4) the poly-optimal designs on the simulator
+    compromise: obj.Optimum
+    compromise_simulated: np.ndarray
+    paper_simulated: np.ndarray  # the paper's optimum on the simulator
+    front: np.ndarray  # mask of designs on the Pareto front (feasible ones)
+    feasible: np.ndarray
+    table2: list[dict]
+    optimum: seat.SeatParameters
+    seconds: dict[str, float]
+    executor: str
+
+
+def _evaluate(x, base, acc, s: Settings, client, progress=False) -> np.ndarray:
+    if client is None:
+        return serial(x, base, acc, s.fs, s.load)
+    return on_cluster(x, base, acc, s.fs, s.load, client, progress=progress)
+
+
+def run(base: seat.SeatParameters, s: Settings, client=None, progress: bool = False) -> Optimisation:
+    """The whole procedure for the modified seat ``base`` (its V_add, C and δ_d are the variables)."""
+    seconds = {}
+    acc = excitation.synthesise("WNP", s.duration, s.fs, s.seed)
+    x = grid(s.grid)
+    with Timer() as t:
+        values = _evaluate(x, base, acc, s, client, progress)
+    seconds["sweep"] = t.seconds
+    designs = frame(x, values)
+    with Timer() as t:
+        surfaces = {c: surface.fit(x, designs[c].to_numpy()) for c in ("rms_acc", "travel", "a_w")}
+        scaling = obj.Scaling.over_domain(surfaces["rms_acc"], surfaces["travel"])
+        args = (surfaces["rms_acc"], surfaces["travel"], scaling, surfaces["a_w"], s.constraints)
+        poly = obj.sweep_weights(*args[:3], WEIGHTS, *args[3:])
+        compromise = obj.maximum_compromise(*args)
+    seconds["surfaces and objective"] = t.seconds
+    with Timer() as t:
+        checked = np.vstack([[o.x for o in poly], compromise.x, PAPER_OPTIMUM])
+        sim = evaluate_batch(checked, base, acc, s.fs, s.load)
+    seconds["poly-optimal points simulated"] = t.seconds
+    feasible = np.ones(len(designs), bool)
+    if s.constraints.travel_limit is not None:
+        feasible &= designs["travel"].to_numpy() <= s.constraints.travel_limit
+    if s.constraints.a_w_limit() is not None:
+        feasible &= designs["a_w"].to_numpy() <= s.constraints.a_w_limit()
+    front = np.zeros(len(designs), bool)
+    if feasible.any():
+        front[np.flatnonzero(feasible)[pareto.non_dominated(designs.loc[feasible, ["rms_acc", "travel"]].to_numpy())]] \
+            = True
+    optimum = apply(base, compromise.x).replace(name=f"optimum w={compromise.w:.3f}")
+    with Timer() as t:
+        table = t2.rows(seat.conventional(), optimum)
+    seconds["Table 2"] = t.seconds
+    return Optimisation(s, base, designs, surfaces, scaling, poly, sim[:len(poly)], compromise, sim[len(poly)],
+                        sim[-1], front, feasible, table, optimum, seconds,
+                        "serial" if client is None else f"dask ({_workers(client)} workers)")
+
+
+def _workers(client) -> int:
+    return len(client.scheduler_info(n_workers=-1)["workers"])
+
+
+# --- what it writes ----------------------------------------------------------------------------
+
+
+def _csv(rows: list[dict], columns) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([r[c] if isinstance(r[c], str) else f"{r[c]:.6g}" for c in columns])
+    return buf.getvalue()
+
+
+def poly_optimal_rows(o: Optimisation) -> list[dict]:
+    out = []
+    for p, sim in zip(o.poly_optimal, o.poly_simulated, strict=True):
+        out.append({"w": p.w, "V_add_L": p.x[0] * 1e3, "C_L_per_s_bar": p.x[1] * 1e8, "delta_d": p.x[2],
+                    "objective": p.value, "rms_acc_surface": p.f1, "travel_mm_surface": p.f2 * 1e3,
+                    "rms_acc_simulated": sim[0], "travel_mm_simulated": sim[1] * 1e3, "distinct_optima": p.distinct})
+    return out
+
+
+def report_md(o: Optimisation) -> str:
+    s, c = o.settings, o.compromise
+    sim = o.compromise_simulated
+    front = o.designs.loc[o.front, ["rms_acc", "travel"]].to_numpy()
+    excess = pareto.excess(o.poly_simulated[:, :2], front) if len(front) else np.full(len(o.poly_optimal), np.nan)
+    du = to_unit(c.x) - to_unit(PAPER_OPTIMUM)
+    lines = ["# Optimisation of the modified seat (paper §5)", "",
+             f"{len(o.designs)} designs ({s.grid} values of each of V_add ∈ [0.3, 1.5] L, C ∈ [0.46, 1.47] L/(s·bar), "
+             f"δ_d ∈ [2.5, 3.86]), each simulated on the same WNP realisation (seed {s.seed}, {s.duration:g} s at "
+             f"{s.fs:g} Hz, {s.load:g} kg), {o.executor}; "
+             + ", ".join(f"{k} {v:.1f} s" for k, v in o.seconds.items()) + ".", "",
+             "Criteria: the seat's r.m.s. acceleration (eq. 22) and its peak-to-peak relative displacement (eq. 23). "
+             "Eq. 21 as printed, F = w·u1 + (1 − w)·u2 → max, so a high w favours the acceleration; the paper's "
+             "text says low weights limit the acceleration, the opposite (DESIGN §Physics 10).", "",
+             "## Response surfaces", "", "| criterion | degree | R² | r.m.s. error / range | max error / range | "
+             "5-fold CV r.m.s. / range |", "|---|---|---|---|---|---|"]
+    for name, surf in o.surfaces.items():
+        q = surf.quality
+        lines.append(f"| {name} | {surf.degree} | {q['r2']:.6f} | {q['rms_rel']:.2e} | {q['max_rel']:.2e} | "
+                     f"{q['cv_rms_rel']:.2e} |")
+    lines += ["", "The degree is the one of 2, 3, 4 with the smallest cross-validated error (per-degree errors: "
+              + "; ".join(f"{n}: " + ", ".join(f"{k[-1]} {v:.1e}" for k, v in surf.quality.items()
+                                                  if k.startswith("cv_rms_rel_degree"))
+                          for n, surf in o.surfaces.items()) + ").", "",
+              f"Scaling (eqs. 24-25) over the domain: r.m.s. acceleration {o.scaling.f1_min:.4f}–"
+              f"{o.scaling.f1_max:.4f} m/s², travel {o.scaling.f2_min * 1e3:.2f}–{o.scaling.f2_max * 1e3:.2f} mm.", ""]
+    if s.constraints.active:
+        lines += [f"Constraints on: exposure {s.constraints.exposure_hours} h (a_w ≤ {s.constraints.a_w_limit()}) "
+                  f"travel ≤ {s.constraints.travel_limit}; {int(o.feasible.sum())} of {len(o.designs)} grid designs "
+                  "feasible.", ""]
+    lines += ["## The weight of maximum compromise and its optimum", "",
+              f"w = {c.w:.4f} (the paper: {PAPER_WEIGHT}); {describe(c.x)}; objective {c.value:.4f}.",
+              f"Surface: r.m.s. acceleration {c.f1:.4f} m/s², travel {c.f2 * 1e3:.2f} mm; simulated: "
+              f"{sim[0]:.4f} m/s², {sim[1] * 1e3:.2f} mm (SEAT {sim[3]:.4f}).",
+              f"Active bounds: {', '.join(c.active_bounds) or 'none'}. Distinct optima among the 27 starts that "
+              f"reached the best value: {c.distinct}" + (" (unique)." if c.distinct == 1 else "."), "",
+              f"The paper's optimum ({describe(PAPER_OPTIMUM)}) simulated here: {o.paper_simulated[0]:.4f} m/s², "
+              f"{o.paper_simulated[1] * 1e3:.2f} mm. Distance from ours in unit coordinates (each range mapped to "
+              f"[-1, 1]): V_add {du[0]:+.3f}, C {du[1]:+.3f}, δ_d {du[2]:+.3f} (norm {np.linalg.norm(du):.3f}).", "",
+              "## Poly-optimal points (Fig. 11)", "",
+              "| w | V_add [L] | C [L/(s bar)] | δ_d | F | r.m.s. acc. surface / simulated [m/s²] | travel surface / "
+              "simulated [mm] | distinct optima | beyond the simulated front |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for p, simp, e in zip(o.poly_optimal, o.poly_simulated, excess, strict=True):
+        lines.append(f"| {p.w:.2f} | {p.x[0] * 1e3:.3f} | {p.x[1] * 1e8:.3f} | {p.x[2]:.3f} | {p.value:.4f} | "
+                     f"{p.f1:.4f} / {simp[0]:.4f} | {p.f2 * 1e3:.2f} / {simp[1] * 1e3:.2f} | {p.distinct} | "
+                     f"{e:+.2%} |")
+    lines += ["", "The last column: how much worse than the front of the simulated grid designs each simulated "
+              "poly-optimal point is, in the worse of its two criteria relative to the nearest front point (0 or "
+              f"less: on or beyond the front). The front holds {int(o.front.sum())} of the {len(o.designs)} "
+              "designs.",
+              "", "## Table 2 (100 kg, 3 realisations of 180 s each)", "",
+              "| excitation | SEAT conv | SEAT mod | travel conv [mm] | travel mod [mm] | SEAT gain [%] | "
+              "travel gain [%] | paper SEAT conv / mod | paper travel conv / mod [mm] | paper's printed gains [%] | "
+              "gains its values imply [%] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in o.table2:
+        lines.append(f"| {r['excitation']} | {r['seat_conv']:.3f} | {r['seat_mod']:.3f} | {r['disp_conv_mm']:.1f} | "
+                     f"{r['disp_mod_mm']:.1f} | {r['seat_gain_pct']:.1f} | {r['disp_gain_pct']:.1f} | "
+                     f"{r['paper_seat_conv']:.3f} / {r['paper_seat_mod']:.3f} | {r['paper_disp_conv_mm']:g} / "
+                     f"{r['paper_disp_mod_mm']:g} | {r['paper_seat_gain_pct']:g}, {r['paper_disp_gain_pct']:g} | "
+                     f"{r['paper_implied_seat_gain_pct']:.1f}, {r['paper_implied_disp_gain_pct']:.1f} |")
+    lines += ["", "The paper prints 9 % for EM3's SEAT gain; its own values 0.766 → 0.622 give 18.8 %.", "",
+              "## Figures", ""] + [f"![{n}](figures/{n}.png)" for n in FIGURES] + [""]
+    return "\n".join(lines)
+
+
+FIGURES = ("fig9_characteristics", "fig10_criteria", "fig11_poly_optimal", "fig12_contours", "fig13_spectra",
+           "fig14_time_series")
+
+
+def write(o: Optimisation, out: Path, figures: bool = True) -> Path:
+    tmp = out.with_name(out.name + ".partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    o.designs.assign(travel_mm=o.designs["travel"] * 1e3, feasible=o.feasible, pareto=o.front).to_csv(
+        tmp / "designs.csv", index=False, float_format="%.6g")
+    (tmp / "poly_optimal.csv").write_text(_csv(poly_optimal_rows(o), list(poly_optimal_rows(o)[0])), encoding="utf-8")
+    (tmp / "table2.csv").write_text(_csv(o.table2, t2.COLUMNS), encoding="utf-8")
+    seat.save(o.optimum, tmp / "optimum.toml")
+    seat.load(tmp / "optimum.toml")
+    (tmp / "report.md").write_text(report_md(o), encoding="utf-8")
+    if figures:
+        from pipeline.optimisation_figures import draw_all
+
+        draw_all(o, tmp / "figures")
+    if out.exists():
+        previous = out.with_name(out.name + ".previous")
+        shutil.rmtree(previous, ignore_errors=True)
+        out.rename(previous)
+    tmp.rename(out)
+    return out
+
+
+__all__ = ["NAMES", "Optimisation", "Settings", "characteristics", "run", "write"]
