@@ -1,5 +1,6 @@
 """``make bench``: the simulator's speed and its ratio against the solve_ivp reference; then
-recording reads, Rerun logging, identification and validation speed, and the simulator's accuracy.
+recording reads, Rerun logging, identification, validation and optimisation speed, and the
+simulator's accuracy.
 
 Each timing is the median of several runs after one warm-up (which also loads numba's cache).
 The reference's settings are fixed here: LSODA, rtol 1e-6, absolute tolerances rtol x each
@@ -11,7 +12,14 @@ from __future__ import annotations
 import time
 
 import seat
-from bench import accuracy, identification_speed, recordings_io, rerun_speed, validation_speed
+from bench import (
+    accuracy,
+    identification_speed,
+    optimisation_speed,
+    recordings_io,
+    rerun_speed,
+    validation_speed,
+)
 from bench.timing import median_time
 from tests.reference import simulate_reference
 from tests.signals import band_limited
@@ -43,6 +51,7 @@ def main() -> int:
     rerun_speed.main()
     identification_speed.main()
     validation_speed.main()
+    optimisation_speed.main()
     accuracy.main()
     return 0
 

@@ -57,7 +57,7 @@ def on_cluster(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, 
     per_design = time.perf_counter() - t0
     n_workers = max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
     size = batch_size(len(designs) - 1, n_workers, per_design)
-    acc_future = client.scatter(acc, broadcast=True)
+    acc_future = client.scatter(acc, broadcast=True, hash=False)  # a key of its own: no race with an earlier release
     chunks = [(k, designs[k:k + size]) for k in range(1, len(designs), size)]
     futures = {client.submit(evaluate_batch, chunk, base, acc_future, fs, load, pure=False): k for k, chunk in chunks}
     out = np.empty((len(designs), len(COLUMNS)))
@@ -69,6 +69,13 @@ def on_cluster(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, 
             out[k:k + len(values)] = values
             bar.update(len(values))
     return out
+
+
+def warm(client, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: float) -> float:
+    """Load the compiled simulator on every worker (one short design each); returns the seconds."""
+    t0 = time.perf_counter()
+    client.run(evaluate_batch, np.array([[1e-3, 1e-8, 3.0]]), base, acc[: round(2 * fs)], fs, load)
+    return time.perf_counter() - t0
 
 
 def connect(scheduler: str | None = None, workers: int = 2):

@@ -1,0 +1,138 @@
+"""The optimisation: sweeps on dask equal the serial result; the surfaces, the scaling, the
+objective and the Pareto filter against cases solved by hand; Table 2's arithmetic; the CLI."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import seat
+from optimisation import objective as obj
+from optimisation import pareto, surface, sweep
+from optimisation.design import BOUNDS, from_unit, grid, to_unit
+from optimisation.table2 import PAPER, gain
+from recordings import excitation
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_a_sweep_on_a_two_worker_local_cluster_equals_the_serial_one():
+    acc = excitation.synthesise("WNP", 20.0, 1000.0, 4)
+    designs = grid(2)
+    expected = sweep.serial(designs, seat.modified(), acc, 1000.0, 100.0)
+    client = sweep.connect(workers=2)
+    try:
+        assert len(client.scheduler_info(n_workers=-1)["workers"]) == 2
+        got = sweep.on_cluster(designs, seat.modified(), acc, 1000.0, 100.0, client)
+    finally:
+        client.close()
+    np.testing.assert_array_equal(got, expected)
+    assert np.all(np.diff(expected[:, 1]) != 0)  # the designs do differ, so the comparison means something
+
+
+def test_batches_run_at_least_a_tenth_of_a_second():
+    assert sweep.batch_size(1000, 2, 0.02) * 0.02 >= sweep.MIN_TASK_S
+    assert sweep.batch_size(1000, 2, 0.02) == 125  # four tasks per worker
+    assert sweep.batch_size(10, 2, 0.001) == 100  # 0.1 s of 1 ms designs
+
+
+def analytic(u: np.ndarray, centre: tuple[float, float, float]) -> np.ndarray:
+    """1 + |u - centre|² in unit coordinates: a criterion whose minimum is at ``centre``."""
+    return 1.0 + np.sum((np.atleast_2d(u) - np.array(centre)) ** 2, axis=1)
+
+
+@pytest.fixture(scope="module")
+def surfaces():
+    x = grid(6)
+    u = to_unit(x)
+    return (surface.fit(x, analytic(u, (0.2, -0.1, 0.4))), surface.fit(x, analytic(u, (-0.5, 0.3, -0.2))))
+
+
+def test_a_polynomial_surface_recovers_a_cubic_exactly():
+    x = grid(5)
+    u = to_unit(x)
+    y = 2 + u[:, 0] - 3 * u[:, 1] * u[:, 2] + 0.5 * u[:, 0] ** 3 + u[:, 1] ** 2 * u[:, 2]
+    s = surface.fit(x, y, degrees=(2, 3))
+    assert s.degree == 3 and s.quality["r2"] == pytest.approx(1.0, abs=1e-12)
+    probe = from_unit(np.array([[0.13, -0.71, 0.44]]))
+    pu = to_unit(probe)[0]
+    assert s(probe)[0] == pytest.approx(2 + pu[0] - 3 * pu[1] * pu[2] + 0.5 * pu[0] ** 3 + pu[1] ** 2 * pu[2])
+
+
+def test_linear_scaling_of_eqs_24_25():
+    sc = obj.Scaling(1.0, 3.0, 0.05, 0.10)
+    assert sc.u1(1.0) == 1.0 and sc.u1(3.0) == 0.0 and sc.u1(2.0) == 0.5
+    assert sc.u2(0.05) == 1.0 and sc.u2(0.10) == 0.0
+
+
+def test_the_objective_at_w_1_and_0_minimises_each_criterion_alone(surfaces):
+    acc, travel = surfaces
+    sc = obj.Scaling.over_domain(acc, travel)
+    at_1 = obj.maximise(1.0, acc, travel, sc)
+    at_0 = obj.maximise(0.0, acc, travel, sc)
+    np.testing.assert_allclose(to_unit(at_1.x), [0.2, -0.1, 0.4], atol=1e-4)
+    np.testing.assert_allclose(to_unit(at_0.x), [-0.5, 0.3, -0.2], atol=1e-4)
+    assert at_1.distinct == 1 and at_1.active_bounds == ()
+
+
+def test_maximum_compromise_equalises_the_scaled_criteria(surfaces):
+    acc, travel = surfaces
+    sc = obj.Scaling.over_domain(acc, travel)
+    best = obj.maximum_compromise(acc, travel, sc)
+    assert sc.u1(best.f1) == pytest.approx(sc.u2(best.f2), abs=2e-3)
+    # and it is the lowest best value over w
+    assert all(best.value <= obj.maximise(w, acc, travel, sc).value + 1e-9 for w in (0.2, 0.4, 0.6, 0.8))
+
+
+def test_a_travel_limit_is_respected(surfaces):
+    acc, travel = surfaces
+    sc = obj.Scaling.over_domain(acc, travel)
+    free = obj.maximise(1.0, acc, travel, sc)
+    limit = 0.5 * (free.f2 + sc.f2_min)  # tighter than where the acceleration alone would go
+    held = obj.maximise(1.0, acc, travel, sc, cons=obj.Constraints(travel_limit=limit))
+    assert held.f2 <= limit + 1e-8 and held.f1 > free.f1
+
+
+def test_exposure_limit_from_the_directive():
+    # A(8) = a_w √(T/8 h) = 1.15 m/s² for T = 2 h allows a_w = 2.3 m/s²
+    assert obj.Constraints(exposure_hours=2.0).a_w_limit() == pytest.approx(2.3)
+
+
+def test_pareto_filter_on_a_hand_made_set():
+    f = np.array([[1.0, 5.0], [2.0, 3.0], [3.0, 3.5], [4.0, 1.0], [2.5, 2.9], [5.0, 5.0]])
+    # (3, 3.5) is dominated by (2, 3), (5, 5) by all; (2, 3) and (2.5, 2.9) each win in one criterion
+    assert pareto.non_dominated(f).tolist() == [True, True, False, True, True, False]
+    # (3, 3.5) against (2.5, 2.9): worse by 20 % and 20.7 %; the nearest front point in that sense
+    assert pareto.excess(np.array([[3.0, 3.5]]), f[pareto.non_dominated(f)])[0] == pytest.approx(0.6 / 2.9)
+
+
+def test_table2_gains_as_the_issue_states():
+    seat_conv, _, seat_mod, *_ = PAPER["EM3"]
+    assert gain(seat_conv, seat_mod) == pytest.approx(18.8, abs=0.05)  # the paper prints 9 %
+
+
+def test_make_optimise_small_writes_every_output(tmp_path):
+    out = tmp_path / "opt"
+    done = subprocess.run([sys.executable, "-m", "pipeline", "optimise", "--grid", "3", "--duration", "20", "--serial",
+                           "--out", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert done.returncode == 0, done.stderr
+    designs = pd.read_csv(out / "designs.csv")
+    assert len(designs) == 27 and designs["pareto"].any()
+    assert np.all((designs["V_add"] >= BOUNDS[0, 0] - 1e-12) & (designs["V_add"] <= BOUNDS[0, 1] + 1e-12))
+    p = seat.load(out / "optimum.toml")
+    assert p.reservoir and BOUNDS[2, 0] <= p.delta_d <= BOUNDS[2, 1]
+    assert tomllib.loads((out / "optimum.toml").read_text())["seat"]["reservoir"] is True
+    table = pd.read_csv(out / "table2.csv")
+    assert table["excitation"].tolist() == ["WNP", "EM3", "EM6"]
+    for name in ("report.md", "poly_optimal.csv", "figures/fig9_characteristics.png", "figures/fig11_poly_optimal.png",
+                 "figures/fig12_contours.png", "figures/fig13_spectra.png"):
+        assert (out / name).stat().st_size > 0, name
+    bad = subprocess.run([sys.executable, "-m", "pipeline", "optimise", "--grid", "2", "--out", str(tmp_path / "x")],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--grid" in bad.stderr
