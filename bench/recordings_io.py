@@ -16,13 +16,18 @@ from recordings import TestMeta
 LIMIT_S = 0.2
 
 
-def main() -> None:
+def synthetic_recording() -> tuple[TestMeta, pd.DataFrame, dict[str, str]]:
+    """(meta, data, units) of a 4-channel, 1 kHz, 600 s shaker recording of random samples."""
     fs, n = 1000.0, 600_000
     rng = np.random.default_rng(0)
     names = ["a_platform", "x_platform", "a_seat", "z"]
     data = pd.DataFrame({c: rng.normal(size=n) for c in names}, index=pd.Index(np.arange(n) / fs, name="t"))
     units = {"a_platform": "m/s^2", "x_platform": "m", "a_seat": "m/s^2", "z": "m"}
-    meta = TestMeta(test_kind="shaker", seat="bench", load_mass=100.0, sample_rate=fs, excitation="EM3")
+    return TestMeta(test_kind="shaker", seat="bench", load_mass=100.0, sample_rate=fs, excitation="EM3"), data, units
+
+
+def main() -> None:
+    meta, data, units = synthetic_recording()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.mcap"
         t0 = time.perf_counter()

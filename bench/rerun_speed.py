@@ -6,24 +6,16 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
 import recordings
+from bench.recordings_io import synthetic_recording
 from bench.timing import median_time
 from pipeline.rerun_log import write_rrd
-from recordings import TestMeta
 
 LIMIT_S = 2.0
 
 
 def main() -> None:
-    fs, n = 1000.0, 600_000
-    rng = np.random.default_rng(0)
-    names = ["a_platform", "x_platform", "a_seat", "z"]
-    data = pd.DataFrame({c: rng.normal(size=n) for c in names}, index=pd.Index(np.arange(n) / fs, name="t"))
-    units = {"a_platform": "m/s^2", "x_platform": "m", "a_seat": "m/s^2", "z": "m"}
-    meta = TestMeta(test_kind="shaker", seat="bench", load_mass=100.0, sample_rate=fs, excitation="EM3")
+    meta, data, units = synthetic_recording()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.mcap"
         recordings.write(path, meta, data, units)

@@ -22,7 +22,6 @@ folder then holds only ``failed.txt`` with that line (the earlier result moved t
 from __future__ import annotations
 
 import hashlib
-import shutil
 from dataclasses import fields
 from importlib import metadata
 from pathlib import Path
@@ -32,6 +31,7 @@ import numpy as np
 import seat
 from identification import air_spring, buffers, damper, friction, geometry, throttle
 from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
+from pipeline.outputs import keep_previous, publish, staging
 from seat.parameters import NUMERIC, SeatParameters
 
 NOT_IDENTIFIED = {
@@ -181,27 +181,16 @@ def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParamete
         recs = RecordingSet(recordings_dir)
         p, results = run_stages(recs, base or seat.modified())
     except IdentificationError as exc:
-        _keep_previous(out)
+        keep_previous(out)
         out.mkdir(parents=True)
         (out / "failed.txt").write_text(f"{exc}\n", encoding="utf-8")
         raise
-    tmp = out.with_name(out.name + ".partial")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
+    tmp = staging(out)
     (tmp / "parameters.toml").write_text(parameters_toml(p, results), encoding="utf-8")
     (tmp / "covariance.csv").write_text(covariance_csv(results), encoding="utf-8")
     (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")
     if figures:
         _figures(results, tmp / "figures")
     seat.load(tmp / "parameters.toml")  # what we wrote reads back as a valid parameter set
-    _keep_previous(out)
-    tmp.rename(out)
+    publish(tmp, out)
     return p, results, out
-
-
-def _keep_previous(out: Path) -> None:
-    """Move an earlier result aside to ``<out>.previous`` (replacing an older one there)."""
-    if out.exists():
-        previous = out.with_name(out.name + ".previous")
-        shutil.rmtree(previous, ignore_errors=True)
-        out.rename(previous)

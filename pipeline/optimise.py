@@ -14,9 +14,6 @@ one kept as ``.previous``): ``designs.csv`` (every evaluated design), ``poly_opt
 
 from __future__ import annotations
 
-import csv
-import io
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,7 +28,9 @@ from optimisation import table2 as t2
 from optimisation.criteria import evaluate_batch
 from optimisation.design import NAMES, PAPER_OPTIMUM, PAPER_WEIGHT, apply, describe, grid, to_unit
 from optimisation.sweep import frame, on_cluster, serial
+from pipeline.outputs import publish, staging
 from recordings import excitation
+from validation.table1 import rows_csv
 
 WEIGHTS = np.linspace(0.0, 1.0, 21)
 
@@ -117,15 +116,6 @@ def _workers(client) -> int:
 # --- what it writes ----------------------------------------------------------------------------
 
 
-def _csv(rows: list[dict], columns) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([r[c] if isinstance(r[c], str) else f"{r[c]:.6g}" for c in columns])
-    return buf.getvalue()
-
-
 def poly_optimal_rows(o: Optimisation) -> list[dict]:
     out = []
     for p, sim in zip(o.poly_optimal, o.poly_simulated, strict=True):
@@ -206,13 +196,12 @@ FIGURES = ("fig9_characteristics", "fig10_criteria", "fig11_poly_optimal", "fig1
 
 
 def write(o: Optimisation, out: Path, figures: bool = True) -> Path:
-    tmp = out.with_name(out.name + ".partial")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
+    tmp = staging(out)
     o.designs.assign(travel_mm=o.designs["travel"] * 1e3, feasible=o.feasible, pareto=o.front).to_csv(
         tmp / "designs.csv", index=False, float_format="%.6g")
-    (tmp / "poly_optimal.csv").write_text(_csv(poly_optimal_rows(o), list(poly_optimal_rows(o)[0])), encoding="utf-8")
-    (tmp / "table2.csv").write_text(_csv(o.table2, t2.COLUMNS), encoding="utf-8")
+    poly = poly_optimal_rows(o)
+    (tmp / "poly_optimal.csv").write_text(rows_csv(poly, list(poly[0])), encoding="utf-8")
+    (tmp / "table2.csv").write_text(rows_csv(o.table2, t2.COLUMNS), encoding="utf-8")
     seat.save(o.optimum, tmp / "optimum.toml")
     seat.load(tmp / "optimum.toml")
     (tmp / "report.md").write_text(report_md(o), encoding="utf-8")
@@ -220,12 +209,7 @@ def write(o: Optimisation, out: Path, figures: bool = True) -> Path:
         from pipeline.optimisation_figures import draw_all
 
         draw_all(o, tmp / "figures")
-    if out.exists():
-        previous = out.with_name(out.name + ".previous")
-        shutil.rmtree(previous, ignore_errors=True)
-        out.rename(previous)
-    tmp.rename(out)
-    return out
+    return publish(tmp, out)
 
 
 __all__ = ["NAMES", "Optimisation", "Settings", "characteristics", "run", "write"]

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import csv
 import io
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,6 +23,7 @@ import numpy as np
 import recordings
 import seat
 from identification.common import Timer
+from pipeline.outputs import publish, staging
 from recordings.excitation import CLASSES
 from validation import checks as vchecks
 from validation.damping import Resonance, damping_test
@@ -223,9 +223,7 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
 
 def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figures: bool = True) -> Path:
     """Write the validation's files to ``out`` (via ``<out>.partial``; an earlier one kept as ``.previous``)."""
-    tmp = out.with_name(out.name + ".partial")
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
+    tmp = staging(out)
     (tmp / "table1.csv").write_text(to_csv(v.table), encoding="utf-8")
     (tmp / "table1.md").write_text(to_markdown(v.table), encoding="utf-8")
     (tmp / "conditions.csv").write_text(conditions_csv(v), encoding="utf-8")
@@ -235,9 +233,4 @@ def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figu
         from pipeline.validation_figures import draw_all
 
         draw_all(v, tmp / "figures")
-    if out.exists():
-        previous = out.with_name(out.name + ".previous")
-        shutil.rmtree(previous, ignore_errors=True)
-        out.rename(previous)
-    tmp.rename(out)
-    return out
+    return publish(tmp, out)

@@ -67,14 +67,19 @@ def rows(conds: list[Condition]) -> list[dict[str, float | str]]:
     return out
 
 
-def to_csv(table: list[dict[str, float | str]]) -> str:
-    """The rows as CSV with :data:`COLUMNS`, numbers to 6 significant digits."""
+def rows_csv(table: list[dict[str, float | str]], columns) -> str:
+    """Rows as CSV with ``columns``, numbers to 6 significant digits."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(COLUMNS)
+    w.writerow(columns)
     for r in table:
-        w.writerow([r[c] if isinstance(r[c], str) else f"{r[c]:.6g}" for c in COLUMNS])
+        w.writerow([r[c] if isinstance(r[c], str) else f"{r[c]:.6g}" for c in columns])
     return buf.getvalue()
+
+
+def to_csv(table: list[dict[str, float | str]]) -> str:
+    """Table 1's rows as CSV with :data:`COLUMNS`."""
+    return rows_csv(table, COLUMNS)
 
 
 def to_markdown(table: list[dict[str, float | str]]) -> str:
