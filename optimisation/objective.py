@@ -22,7 +22,8 @@ from optimisation.design import from_unit, grid, to_unit
 from optimisation.surface import Surface
 from validation.exposure import LIMIT_VALUE, REFERENCE_S
 
-STARTS = 27  # multi-start points: a 3×3×3 grid over the domain
+STARTS = 27  # multi-start points of the final optimum: a 3×3×3 grid over the domain
+QUICK_STARTS = 9  # of each poly-optimal point and inside the search for the compromise weight: corners and centre
 UNIQUE_TOL = 1e-3  # in unit coordinates: optima closer than this are the same
 
 
@@ -90,16 +91,23 @@ def _feasible_constraints(acc, travel, a_w, cons: Constraints) -> list[dict]:
     return out
 
 
+def _starts(n: int) -> np.ndarray:
+    """Starting points in unit coordinates: the 3×3×3 grid (27), or the 8 corners at ±0.8 and the centre (9)."""
+    if n == STARTS:
+        return to_unit(grid(3))
+    corners = np.array(np.meshgrid(*[[-0.8, 0.8]] * 3, indexing="ij")).reshape(3, -1).T
+    return np.vstack([np.zeros(3), corners])
+
+
 def maximise(w: float, acc: Surface, travel: Surface, scaling: Scaling, a_w: Surface | None = None,
-             cons: Constraints = Constraints()) -> Optimum:
-    """The design maximising eq. 21 at weight ``w`` over the box, from STARTS starting points."""
+             cons: Constraints = Constraints(), starts: int = STARTS) -> Optimum:
+    """The design maximising eq. 21 at weight ``w`` over the box, from ``starts`` starting points."""
     def negative(u):
         return -(w * scaling.u1(acc.at_unit(u)[0]) + (1 - w) * scaling.u2(travel.at_unit(u)[0]))
 
     constraints = _feasible_constraints(acc, travel, a_w, cons)
-    starts = to_unit(grid(3))
     found = []
-    for u0 in starts:
+    for u0 in _starts(starts):
         r = minimize(negative, u0, method="SLSQP", bounds=[(-1, 1)] * 3, constraints=constraints,
                      options={"ftol": 1e-12, "maxiter": 500})
         ok = r.success and all(c["fun"](r.x) >= -1e-9 for c in constraints)
@@ -124,13 +132,13 @@ def maximise(w: float, acc: Surface, travel: Surface, scaling: Scaling, a_w: Sur
 def sweep_weights(acc: Surface, travel: Surface, scaling: Scaling, weights: np.ndarray, a_w: Surface | None = None,
                   cons: Constraints = Constraints()) -> list[Optimum]:
     """The poly-optimal points: the optimum at each weight."""
-    return [maximise(float(w), acc, travel, scaling, a_w, cons) for w in weights]
+    return [maximise(float(w), acc, travel, scaling, a_w, cons, QUICK_STARTS) for w in weights]
 
 
 def maximum_compromise(acc: Surface, travel: Surface, scaling: Scaling, a_w: Surface | None = None,
                        cons: Constraints = Constraints()) -> Optimum:
     """The weight at which the best objective value is lowest (where the scaled criteria meet),
     and its optimum."""
-    r = minimize_scalar(lambda w: maximise(w, acc, travel, scaling, a_w, cons).value, bounds=(0.0, 1.0),
+    r = minimize_scalar(lambda w: maximise(w, acc, travel, scaling, a_w, cons, QUICK_STARTS).value, bounds=(0.0, 1.0),
                         method="bounded", options={"xatol": 1e-4})
     return maximise(float(r.x), acc, travel, scaling, a_w, cons)

@@ -2,7 +2,7 @@
 
 Steps: a grid of designs (V_add, C, δ_d) simulated on one WNP realisation (serial or on dask);
 polynomial response surfaces of both criteria; eq. 21 maximised for w from 0 to 1 (the
-poly-optimal points) and at the weight of maximum compromise, each from 27 starts; the Pareto
+poly-optimal points, 9 starts each) and at the weight of maximum compromise (27 starts); the Pareto
 front of the simulated designs, against which the poly-optimal points (simulated too) are
 measured; Table 2 for the optimum; Fig. 9's characteristics.
 
@@ -166,7 +166,7 @@ def report_md(o: Optimisation) -> str:
               f"[-1, 1]): V_add {du[0]:+.3f}, C {du[1]:+.3f}, δ_d {du[2]:+.3f} (norm {np.linalg.norm(du):.3f}).", "",
               "## Poly-optimal points (Fig. 11)", "",
               "| w | V_add [L] | C [L/(s bar)] | δ_d | F | r.m.s. acc. surface / simulated [m/s²] | travel surface / "
-              "simulated [mm] | distinct optima | beyond the simulated front |",
+              "simulated [mm] | distinct optima (9 starts) | beyond the simulated front |",
               "|---|---|---|---|---|---|---|---|---|"]
     for p, simp, e in zip(o.poly_optimal, o.poly_simulated, excess, strict=True):
         lines.append(f"| {p.w:.2f} | {p.x[0] * 1e3:.3f} | {p.x[1] * 1e8:.3f} | {p.x[2]:.3f} | {p.value:.4f} | "
