@@ -51,10 +51,12 @@ def main(seeds: int = 20) -> None:
     for name in noise_only[0]:
         rel = np.array([(r[name][0] - t[name]) / t[name] for r in noise_only])
         se = np.array([r[name][1] / abs(t[name]) for r in noise_only])
-        cover = np.mean(np.abs(rel) <= 1.96 * se) if np.all(np.isfinite(se)) else float("nan")
+        inside = np.abs(rel) <= 1.96 * se
+        cover = np.mean(inside) if np.all(np.isfinite(se)) else float("nan")
+        first = np.mean(inside[:20]) if np.all(np.isfinite(se)) else float("nan")
         worst = max(abs((r[name][0] - t[name]) / t[name]) for r in everything)
-        print(f"  {name:9s} coverage {cover:4.2f}  bias {rel.mean():+.1e}  spread {rel.std():.1e}  "
-              f"stderr {se.mean():.1e}   all effects: {worst:.1e}")
+        print(f"  {name:9s} coverage {cover:4.2f} (first 20 seeds {first:4.2f})  bias {rel.mean():+.1e}  "
+              f"spread {rel.std():.1e}  stderr {se.mean():.1e}   all effects: {worst:.1e}")
     print("goodness of fit with every effect on, largest NRMSE over the seeds:")
     for key, values in goodness.items():
         print(f"  {key:45s} {max(values):.4f}")
