@@ -136,3 +136,19 @@ def test_make_optimise_small_writes_every_output(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "pipeline", "optimise", "--grid", "2", "--out", str(tmp_path / "x")],
                          capture_output=True, text=True, cwd=ROOT)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--grid" in bad.stderr
+
+
+def test_an_existing_cluster_is_reached_by_its_address(monkeypatch):
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        monkeypatch.setenv(sweep.SCHEDULER_ENV, cluster.scheduler_address)
+        client = sweep.connect()  # no address given: DASK_SCHEDULER_ADDRESS
+        try:
+            assert client.scheduler.address == cluster.scheduler_address
+            acc = excitation.synthesise("WNP", 20.0, 1000.0, 4)
+            designs = grid(2)[:3]
+            np.testing.assert_array_equal(sweep.on_cluster(designs, seat.modified(), acc, 1000.0, 100.0, client),
+                                          sweep.serial(designs, seat.modified(), acc, 1000.0, 100.0))
+        finally:
+            client.close()
