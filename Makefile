@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench lint clean recordings identify validate view optimise
+.PHONY: setup test bench coverage lint clean recordings identify validate view optimise
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -25,6 +25,11 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench
+
+# identification's accuracy and the coverage of its standard errors over 40 noise seeds (about
+# 25 minutes); exit 1 naming each miss of tests/bands.py
+coverage: $(STAMP)
+	$(BIN)/python -m bench.identification_coverage 40
 
 # every test of the paper on the virtual rig (kept when already made with the same seed and truth)
 recordings: $(STAMP)

@@ -15,6 +15,7 @@ import recordings
 import seat
 from pipeline.identify import identify
 from recordings.virtual_rig import RigConfig, Truth, plan, record
+from tests.bands import INFORMATIVE, NRMSE_MAX, band
 
 ROOT = Path(__file__).resolve().parents[1]
 IDENTIFIED = ["delta_as", "h0", "delta_d", "A_ef", "alpha_as", "d1", "d2", "d3", "k_ff", "beta", "gamma",
@@ -81,13 +82,6 @@ def test_outputs_are_complete_and_read_back(ideal_run):
         assert f"## {r.stage} (" in report and (out / "figures" / f"{r.stage}.png").stat().st_size > 10_000
 
 
-# docs/identification.md: the band with every plant effect on (measured over 20 seeds by
-# `python -m bench.identification_coverage`, with margin)
-BAND = {"k_ff": 0.02, "beta": 0.05, "gamma": 0.05, "k_d1": 0.25, "k_d3": 0.03, "k_u1": 0.01, "k_u3": 0.01,
-        "alpha_as": 0.01}
-BAND_DEFAULT = 0.005
-
-
 def test_realistic_plant_within_the_stated_band_and_fits_the_informative_windows(tmp_path):
     """Effects on (noise, offsets, anti-alias, 16 bits, shear inertia): every value within the
     stated band, and the fits follow the recordings where they are informative: buffer contact,
@@ -96,44 +90,11 @@ def test_realistic_plant_within_the_stated_band_and_fits_the_informative_windows
     p, results, _ = identify(folder, tmp_path / "out", figures=False)
     truth = seat.modified()
     for name in IDENTIFIED:
-        assert getattr(p, name) == pytest.approx(getattr(truth, name), rel=BAND.get(name, BAND_DEFAULT)), name
-    assert p.friction_saturation == pytest.approx(truth.friction_saturation, rel=BAND_DEFAULT)
+        assert getattr(p, name) == pytest.approx(getattr(truth, name), rel=band(name)), name
+    assert p.friction_saturation == pytest.approx(truth.friction_saturation, rel=band("F_sat"))
     goodness = {r.stage: r.goodness for r in results}
-    assert goodness["buffers"]["nrmse_contact"] < 0.10
-    assert goodness["friction"]["nrmse_reversals"] < 0.10
-    assert goodness["throttle"]["nrmse_subcritical"] < 0.10
-    assert goodness["air_spring"]["nrmse_pressure_relaxation_hold"] < 0.10
-    assert goodness["damper"]["nrmse_fast_half"] < 0.10
-
-
-def test_standard_errors_are_honest_over_noise_seeds(tmp_path):
-    """Sensor noise only: over 20 seeds the ±1.96·stderr interval covers the truth in at least 90 %
-    of the runs, for the stages whose errors are honest (docs/identification.md says which are not)."""
-    from dataclasses import replace
-
-    from identification import damper, geometry, throttle
-    from identification.common import RecordingSet
-    from recordings.sensors import SensorEffects
-
-    truth = seat.modified()
-    hits: dict[str, list[bool]] = {}
-    for seed in range(20):
-        config = replace(RigConfig.ideal(seed=seed), sensors=SensorEffects(False, False, True, False))
-        folder = tmp_path / f"seed{seed}"
-        folder.mkdir()
-        for run in plan(config):
-            if run.kind in ("geometry", "damper", "throttle"):
-                meta, data = record(run, Truth.from_modified(truth), config)
-                recordings.write(folder / f"{run.name}.mcap", meta, data)
-        recs = RecordingSet(folder)
-        for r in (geometry.identify(recs), damper.identify(recs), throttle.identify(recs, truth)):
-            for name, value in r.values.items():
-                hits.setdefault(name, []).append(abs(value - getattr(truth, name)) <= 1.96 * r.stderr[name])
-    coverage = {name: float(np.mean(h)) for name, h in hits.items()}
-    assert set(coverage) == {"delta_as", "h0", "delta_d", "d1", "d2", "d3", "C", "b"}
-    # measured: 0.85-1.00, d1 at 0.85 (17 of 20) below the issue's 0.9; the mean is 0.94
-    assert all(c >= 0.85 for c in coverage.values()), coverage
-    assert np.mean(list(coverage.values())) >= 0.9, coverage
+    for stage, window in INFORMATIVE.items():
+        assert goodness[stage][window] < NRMSE_MAX, (stage, window)
 
 
 def _cli(folder: Path, out: Path) -> subprocess.CompletedProcess[str]:
