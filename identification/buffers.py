@@ -19,6 +19,7 @@ from identification.common import (
     IdentificationError,
     RecordingSet,
     StageResult,
+    bootstrap_spread,
     check_fit,
     correlations,
     cycle_frequency,
@@ -100,7 +101,8 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters,
     result = lmfit.minimize(residual, make_params(), args=(data,), method="least_squares", x_scale="jac")
     values, errors = check_fit(STAGE, result, NAMES)
     replicates = _bootstrap(result, runs, data, prior, friction_samples or {}, residual)
-    errors = {n: max(errors[n], float(np.std(replicates[:, k], ddof=1))) for k, n in enumerate(NAMES)}
+    spread = bootstrap_spread(replicates)
+    errors = {n: max(errors[n], float(spread[k])) for k, n in enumerate(NAMES)}
     paper_only = lmfit.minimize(residual, make_params(), args=(data[:1],), method="least_squares", x_scale="jac")
 
     fits, windows = [], []

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import lmfit
 import numpy as np
+from scipy import stats
 
 import recordings
 from recordings import RecordingError
@@ -80,6 +81,14 @@ class RecordingSet:
                 raise IdentificationError(stage, str(exc)) from None
             self.used.append(path)
         return out
+
+
+def bootstrap_spread(replicates: np.ndarray) -> np.ndarray:
+    """Standard errors from bootstrap replicates (B, k): their standard deviation, widened by
+    t(0.975, B-1)/1.96 (1.068 for B = 20) so that ±1.96 of it is a 95 % interval although it is
+    estimated from only B replicates."""
+    b = replicates.shape[0]
+    return np.std(replicates, axis=0, ddof=1) * float(stats.t.ppf(0.975, b - 1)) / 1.96
 
 
 def autocorrelation_time(residual: np.ndarray) -> float:

@@ -6,8 +6,8 @@ the measured pressure (eq. 3 with the identified A_ef and δ_as), the damper for
 identified polynomial (eq. 7), the buffers (zero in ±2 mm about ride height), and the friction
 force simulated along the measured motion for candidate k_ff, β, γ. The parameters are fitted as
 k_ff, s = β + γ and d = β - γ; β and γ follow. A parametric bootstrap (see _bootstrap), which
-accounts for the displacement's noise, corrects their bias and gives their standard errors (the
-larger of lmfit's and the bootstrap's).
+accounts for the displacement's noise, corrects their bias and gives their standard errors: the
+replicates' spread and the bias taken off, in quadrature (or lmfit's, when larger).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from identification.common import (
     IdentificationError,
     RecordingSet,
     StageResult,
+    bootstrap_spread,
     check_fit,
     correlations,
     cycle_frequency,
@@ -135,16 +136,21 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
     replicates = _bootstrap(result, runs, data, candidate, scale)
     # bootstrap bias correction: the displacement's noise biases the loop's shape (γ by about one
     # σ); the replicates, analysed as the recording was, show the same bias, which is taken off
-    # (θ = 2θ̂ - mean θ*). The replicates' mean adds its own variance, σ²/BOOTSTRAP.
+    # (θ = 2θ̂ - mean θ*). The replicates' mean adds σ²/BOOTSTRAP to the corrected value's variance,
+    # and the correction itself is uncertain by about its size (over 40 noise seeds the estimated
+    # bias scatters by 0.3 σ about a mean of up to 0.6 σ, and k_ff's true bias is larger than the
+    # bootstrap's): the bias enters the standard error in quadrature with the spread.
     fitted = np.array([float(result.params[k].value) for k in NAMES])
     bias = replicates.mean(axis=0) - fitted
     corrected = fitted - bias
-    replicates = replicates - 2 * bias  # centred on the corrected values, for the buffer stage
+    widened = np.hypot(bootstrap_spread(replicates) * np.sqrt(1 + 1 / BOOTSTRAP), bias)
+    # to the buffer stage: the replicates centred on the corrected values, their spread widened by the bias
+    raw = np.std(replicates, axis=0, ddof=1)
+    replicates = corrected + (replicates - replicates.mean(axis=0)) * (np.hypot(raw, bias) / raw)
     values, errors = {}, {}
     for n, name in enumerate(NAMES):
         values[name] = float(corrected[n])
-        spread = float(np.std(replicates[:, n], ddof=1) * np.sqrt(1 + 1 / BOOTSTRAP))
-        errors[name] = max(float(result.params[name].stderr or 0.0), spread)
+        errors[name] = max(float(result.params[name].stderr or 0.0), float(widened[n]))
     p = prior.replace(**values, reservoir=False)
     F_sat = values["k_ff"] / (values["beta"] + values["gamma"])
     F_sat_err = float(np.std(replicates[:, 0] / (replicates[:, 1] + replicates[:, 2]), ddof=1))
