@@ -10,28 +10,20 @@ from __future__ import annotations
 
 import sys
 import tempfile
-from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
-import recordings
 import seat
 from identification import friction
 from identification.common import RecordingSet
-from recordings.sensors import SensorEffects
-from recordings.virtual_rig import RigConfig, Truth, plan, record
+from recordings.virtual_rig import RigConfig, Truth, record_runs
 
 
 def standard_scores(seed: int, truth: seat.SeatParameters) -> np.ndarray:
     """(value - truth) / stderr of k_ff, β, γ for one noise seed."""
-    config = replace(RigConfig.ideal(seed=seed), sensors=SensorEffects(False, False, True, False))
     with tempfile.TemporaryDirectory() as tmp:
-        for run in plan(config):
-            if run.kind == "friction":
-                meta, data = record(run, Truth.from_modified(truth), config)
-                recordings.write(Path(tmp) / f"{run.name}.mcap", meta, data)
-        r = friction.identify(RecordingSet(tmp), truth)
+        folder = record_runs(tmp, Truth.from_modified(truth), RigConfig.noise_only(seed=seed), ("friction",))
+        r = friction.identify(RecordingSet(folder), truth)
     return np.array([(r.values[k] - getattr(truth, k)) / r.stderr[k] for k in friction.NAMES])
 
 

@@ -13,28 +13,20 @@ from __future__ import annotations
 
 import sys
 import tempfile
-from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
-import recordings
 import seat
 from identification.common import RecordingSet
 from pipeline.identify import run_stages
-from recordings.sensors import SensorEffects
-from recordings.virtual_rig import RigConfig, Truth, plan, record
+from recordings.virtual_rig import RigConfig, Truth, record_runs
 from tests.bands import COVERAGE_MIN, INFORMATIVE, NRMSE_MAX, band
 
 
 def identify_seed(config: RigConfig, truth: Truth, goodness: dict[str, list[float]] | None = None
                   ) -> dict[str, tuple[float, float]]:
     with tempfile.TemporaryDirectory() as tmp:
-        for run in plan(config):
-            if run.kind not in ("shaker", "damping"):
-                meta, data = record(run, truth, config)
-                recordings.write(Path(tmp) / f"{run.name}.mcap", meta, data)
-        p, results = run_stages(RecordingSet(tmp), seat.modified())
+        p, results = run_stages(RecordingSet(record_runs(tmp, truth, config)), seat.modified())
     out = {k: (v, r.stderr[k]) for r in results for k, v in r.values.items()}
     for r in results if goodness is not None else ():
         for k, v in r.goodness.items():
@@ -46,7 +38,7 @@ def identify_seed(config: RigConfig, truth: Truth, goodness: dict[str, list[floa
 def main(seeds: int = 20) -> int:
     truth = Truth.from_modified(seat.modified())
     t = truth.modified.as_dict() | {"F_sat": truth.modified.friction_saturation}
-    noise_only = [identify_seed(replace(RigConfig.ideal(seed=s), sensors=SensorEffects(False, False, True, False)),
+    noise_only = [identify_seed(RigConfig.noise_only(seed=s),
                                 truth) for s in range(seeds)]
     goodness: dict[str, list[float]] = {}
     everything = [identify_seed(RigConfig(seed=s), truth, goodness) for s in range(seeds)]

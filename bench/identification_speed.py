@@ -5,10 +5,9 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-import recordings
 import seat
 from pipeline.identify import identify
-from recordings.virtual_rig import RigConfig, Truth, plan, record
+from recordings.virtual_rig import RigConfig, Truth, record_runs
 
 LIMIT_S = 60.0
 
@@ -16,10 +15,7 @@ LIMIT_S = 60.0
 def main() -> None:
     config, truth = RigConfig(seed=1), Truth.from_modified(seat.modified())
     with tempfile.TemporaryDirectory() as tmp:
-        for run in plan(config):
-            if run.kind not in ("shaker", "damping"):
-                meta, data = record(run, truth, config)
-                recordings.write(Path(tmp) / "rec" / f"{run.name}.mcap", meta, data)
+        record_runs(Path(tmp) / "rec", truth, config)
         identify(Path(tmp) / "rec", Path(tmp) / "warm", figures=False)  # numba's compile, once
         _, results, _ = identify(Path(tmp) / "rec", Path(tmp) / "out")
     total = sum(r.seconds for r in results)

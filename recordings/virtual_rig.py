@@ -54,6 +54,12 @@ class RigConfig:
         effects = sensors.SensorEffects(anti_alias=False, offsets=False, noise=False, quantisation=False)
         return replace(cls(sensors=effects, shear_inertia=0.0), **changes)
 
+    @classmethod
+    def noise_only(cls, **changes) -> RigConfig:
+        """The ideal plant with each sensor's white noise: what the standard errors are judged on."""
+        effects = sensors.SensorEffects(anti_alias=False, offsets=False, noise=True, quantisation=False)
+        return replace(cls.ideal(), sensors=effects, **changes)
+
     def describe(self) -> dict:
         """The configuration as plain data (for the manifest and the rig.toml attachment)."""
         d = asdict(self)
@@ -330,6 +336,23 @@ def record(run: Run, truth: Truth, config: RigConfig) -> tuple[TestMeta, pd.Data
                     notes=f"virtual rig, seed {config.seed}",
                     extra={k: repr(float(v)) for k, v in run.figures.items()} | {"virtual_rig": "1"})
     return meta, data
+
+
+NOT_CHARACTERISATION = ("shaker", "damping")
+
+
+def record_runs(folder: Path | str, truth: Truth, config: RigConfig,
+                kinds: tuple[str, ...] | None = None) -> Path:
+    """Write the runs of :func:`plan` whose kind is in ``kinds`` (by default every characterisation
+    test: all but the shaker and damping runs) to ``folder``, as plain recordings without a
+    manifest: a scratch set for identification, not a rig folder (:func:`record_all`)."""
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    for run in plan(config):
+        if run.kind in kinds if kinds is not None else run.kind not in NOT_CHARACTERISATION:
+            meta, data = record(run, truth, config)
+            write(out / f"{run.name}.mcap", meta, data)
+    return out
 
 
 def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:

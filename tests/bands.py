@@ -20,6 +20,7 @@ def band(name: str) -> float:
     """The stated relative band of parameter ``name`` with every plant effect on."""
     return BAND.get(name, BAND_DEFAULT)
 
+
 # the windows where each recording is informative, and the NRMSE the model must reach there
 INFORMATIVE = {"buffers": "nrmse_contact", "friction": "nrmse_reversals", "throttle": "nrmse_subcritical",
                "air_spring": "nrmse_pressure_relaxation_hold", "damper": "nrmse_fast_half"}

@@ -14,7 +14,7 @@ import pytest
 import recordings
 import seat
 from pipeline.identify import identify
-from recordings.virtual_rig import RigConfig, Truth, plan, record
+from recordings.virtual_rig import RigConfig, Truth, plan, record, record_runs
 from tests.bands import INFORMATIVE, NRMSE_MAX, band
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -25,12 +25,7 @@ LOOSE = {"k_d1": 0.10, "k_u1": 0.10}  # the issue's tolerances: 2 %, the buffers
 
 def characterisation(folder: Path, truth: Truth, config: RigConfig) -> Path:
     """Every characterisation run of the virtual rig (no shaker runs: identification needs none)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    for run in plan(config):
-        if run.kind not in ("shaker", "damping"):
-            meta, data = record(run, truth, config)
-            recordings.write(folder / f"{run.name}.mcap", meta, data)
-    return folder
+    return record_runs(folder, truth, config)
 
 
 def moved_truth() -> seat.SeatParameters:

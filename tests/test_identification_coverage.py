@@ -4,16 +4,12 @@ takes minutes a seed set: `make coverage` measures and checks it (docs/identific
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
-import recordings
 import seat
 from identification import damper, geometry, throttle
 from identification.common import RecordingSet
-from recordings.sensors import SensorEffects
-from recordings.virtual_rig import RigConfig, Truth, plan, record
+from recordings.virtual_rig import RigConfig, Truth, record_runs
 from tests.bands import COVERAGE_MIN
 
 SEEDS = 40
@@ -25,14 +21,8 @@ def test_standard_errors_are_honest_over_noise_seeds(tmp_path):
     truth = seat.modified()
     hits: dict[str, list[bool]] = {}
     for seed in range(SEEDS):
-        config = replace(RigConfig.ideal(seed=seed), sensors=SensorEffects(False, False, True, False))
-        folder = tmp_path / f"seed{seed}"
-        folder.mkdir()
-        for run in plan(config):
-            if run.kind in ("geometry", "damper", "throttle"):
-                meta, data = record(run, Truth.from_modified(truth), config)
-                recordings.write(folder / f"{run.name}.mcap", meta, data)
-        recs = RecordingSet(folder)
+        recs = RecordingSet(record_runs(tmp_path / f"seed{seed}", Truth.from_modified(truth),
+                                        RigConfig.noise_only(seed=seed), ("geometry", "damper", "throttle")))
         for r in (geometry.identify(recs), damper.identify(recs), throttle.identify(recs, truth)):
             for name, value in r.values.items():
                 hits.setdefault(name, []).append(abs(value - getattr(truth, name)) <= 1.96 * r.stderr[name])
