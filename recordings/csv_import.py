@@ -1,16 +1,15 @@
 """CSV import for real rigs: a data-acquisition export becomes a checked recording.
 
 A column mapping names which CSV column holds which catalogue channel and in which unit
-(``"Disp [mm]=z:mm"``); units are converted once to SI, a channel's polarity can be inverted, and
-gauge pressures (``barg``, ``kPag``) become absolute by adding the stated atmospheric pressure.
-The time column must increase uniformly (within a tolerance); the result must carry every
-channel its test kind requires.
+(``"Disp [mm]=z:mm"``, any unit of :data:`seat.units.UNITS`); units are converted once to SI, a
+channel's polarity can be inverted, and gauge pressures (``barg``, ``kPag``) become absolute by
+adding the stated atmospheric pressure. The time column must increase uniformly (within a
+tolerance); the result must carry every channel its test kind requires.
 """
 
 from __future__ import annotations
 
 import csv
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,20 +20,7 @@ import pandas as pd
 from recordings import catalogue
 from recordings.format import RecordingError, TestMeta
 from recordings.io import write
-
-G0 = 9.80665  # m/s², standard gravity, for accelerations in g
-
-# unit -> (SI unit, factor, offset added after scaling, in SI); "gauge" pressures add p0 later
-UNITS: dict[str, tuple[str, float, float]] = {
-    "m": ("m", 1.0, 0.0), "mm": ("m", 1e-3, 0.0), "cm": ("m", 1e-2, 0.0), "um": ("m", 1e-6, 0.0),
-    "m/s": ("m/s", 1.0, 0.0), "mm/s": ("m/s", 1e-3, 0.0),
-    "m/s^2": ("m/s^2", 1.0, 0.0), "mm/s^2": ("m/s^2", 1e-3, 0.0), "g": ("m/s^2", G0, 0.0),
-    "N": ("N", 1.0, 0.0), "kN": ("N", 1e3, 0.0), "daN": ("N", 10.0, 0.0),
-    "Pa": ("Pa", 1.0, 0.0), "kPa": ("Pa", 1e3, 0.0), "MPa": ("Pa", 1e6, 0.0), "bar": ("Pa", 1e5, 0.0),
-    "mbar": ("Pa", 1e2, 0.0), "barg": ("Pa", 1e5, math.nan), "kPag": ("Pa", 1e3, math.nan),
-    "kg/s": ("kg/s", 1.0, 0.0), "g/s": ("kg/s", 1e-3, 0.0), "g/min": ("kg/s", 1e-3 / 60, 0.0),
-}
-TIME_UNITS = {"s": 1.0, "ms": 1e-3}
+from seat import units
 
 
 @dataclass(frozen=True)
@@ -56,13 +42,12 @@ class ColumnMap:
         if channel not in catalogue.CHANNELS:
             raise RecordingError(f"column mapping {text!r}: unknown channel {channel!r} "
                                  f"(known: {', '.join(catalogue.CHANNELS)})")
-        unit = unit or catalogue.CHANNELS[channel].unit
-        if unit not in UNITS:
-            raise RecordingError(f"column mapping {text!r}: unknown unit {unit!r} "
-                                 f"(known: {', '.join(UNITS)})")
-        if UNITS[unit][0] != catalogue.CHANNELS[channel].unit:
-            raise RecordingError(f"column mapping {text!r}: unit {unit!r} is not a unit of "
-                                 f"{catalogue.CHANNELS[channel].unit} ({channel})")
+        si = catalogue.CHANNELS[channel].unit
+        unit = unit or si
+        try:
+            units.lookup(unit, si)
+        except units.UnitError as exc:
+            raise RecordingError(f"column mapping {text!r}: {exc} ({channel})") from None
         return cls(source.strip(), channel, unit)
 
 
@@ -94,9 +79,10 @@ def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout =
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"{path}: no such CSV file")
-    if layout.time_unit not in TIME_UNITS:
-        raise RecordingError(f"{path}: unknown time unit {layout.time_unit!r} "
-                             f"(known: {', '.join(TIME_UNITS)})")
+    try:
+        units.lookup(layout.time_unit, "s")
+    except units.UnitError as exc:
+        raise RecordingError(f"{path}: time column: {exc}") from None
     columns = list(columns)
     if not columns:
         raise RecordingError(f"{path}: no column mapping given")
@@ -109,15 +95,14 @@ def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout =
     for name in [layout.time_column] + [c.source for c in columns]:
         if name not in raw.columns:
             raise RecordingError(f"{path}: no column {name!r} (columns: {', '.join(raw.columns)})")
-    t = _numeric(raw[layout.time_column], path, layout.time_column) * TIME_UNITS[layout.time_unit]
+    t = units.array_to_si(_numeric(raw[layout.time_column], path, layout.time_column), layout.time_unit, "s", 0.0)
     fs = _sample_rate(t, path, layout)
     out = {}
     for c in columns:
         if c.channel in out:
             raise RecordingError(f"{path}: channel {c.channel!r} mapped twice")
-        _, factor, offset = UNITS[c.unit]
-        x = _numeric(raw[c.source], path, c.source) * factor
-        x = x + (layout.p0 if math.isnan(offset) else offset)
+        x = units.array_to_si(_numeric(raw[c.source], path, c.source), c.unit, catalogue.CHANNELS[c.channel].unit,
+                              layout.p0)
         if c.channel in layout.invert:
             x = -x
         out[c.channel] = x
@@ -180,6 +165,6 @@ def _provenance(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayou
     lines = [f"source = {Path(path).name}", f"time = {layout.time_column} [{layout.time_unit}]"]
     lines += [f"{c.channel} <- {c.source} [{c.unit}]" + (" inverted" if c.channel in layout.invert else "")
               for c in columns]
-    if any(UNITS[c.unit][2] != UNITS[c.unit][2] for c in columns):  # NaN marks a gauge unit
+    if any(units.UNITS[units.normalise(c.unit)].gauge for c in columns):
         lines.append(f"gauge pressures made absolute with p0 = {layout.p0!r} Pa")
     return "\n".join(lines) + "\n"

@@ -2,7 +2,8 @@
 
 numba's own cache checks only the stamp of the file that defines a function, so the kernels in
 kernel.py would keep running stale copies of force laws edited in forces.py. Keying the folder on
-the sources of both makes any edit recompile. NUMBA_CACHE_DIR, when set, still wins.
+the sources of forces.py, kernel.py and layout.py, and on the layout itself (which follows the
+fields of SeatParameters), makes any edit recompile. NUMBA_CACHE_DIR, when set, still wins.
 """
 
 from __future__ import annotations
@@ -14,12 +15,15 @@ from pathlib import Path
 import numba
 
 _HERE = Path(__file__).resolve().parent
-_SOURCES = ("forces.py", "kernel.py")
+_SOURCES = ("forces.py", "kernel.py", "layout.py")
 
 
 def configure() -> None:
     """Point numba's cache at ``seat/__pycache__/numba-<hash>`` unless the user chose a folder."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
-    digest = hashlib.sha256(b"".join((_HERE / name).read_bytes() for name in _SOURCES)).hexdigest()
+    from seat import layout  # the parameter vector follows SeatParameters' fields: part of the key
+
+    key = repr((layout.PARAMETERS, layout.STATE, layout.COLUMNS)).encode()
+    digest = hashlib.sha256(b"".join((_HERE / name).read_bytes() for name in _SOURCES) + key).hexdigest()
     numba.config.CACHE_DIR = str(_HERE / "__pycache__" / f"numba-{digest[:16]}")

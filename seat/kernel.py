@@ -10,9 +10,11 @@ interpolated as a cubic Hermite curve through the sampled z and dz/dt, so that t
 velocity is the derivative of the interpolated displacement. States are carried as tuples of
 floats (no small arrays inside the loop), which numba keeps in registers.
 
-State y = (z, v, F_ff, p_as, p_add, m_as, m_add): relative displacement [m] and velocity [m/s]
-(eq. 2), friction force [N] (eq. 8), pressures [Pa] (eqs. 13, 15), air masses [kg] (the
-integrals of ṁ in eqs. 14 and 16, with the reservoir losing what the air spring gains).
+State y = (z, v, F_ff, p_as, p_add, m_as, m_add), as :data:`seat.layout.STATE` names it:
+relative displacement [m] and velocity [m/s] (eq. 2), friction force [N] (eq. 8), pressures [Pa]
+(eqs. 13, 15), air masses [kg] (the integrals of ṁ in eqs. 14 and 16, with the reservoir losing
+what the air spring gains). The rate functions unpack and return it in that order; the tuple
+arithmetic and the parameter vector's layout are generated (:mod:`seat.layout`).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from seat.forces import (
     throttle_mass_flow,
     upstream_temperature,
 )
+from seat.layout import N_PARAMS, N_STATE, O_INDEX, P_INDEX, S_INDEX, tuple_helpers
 
 # fastmath limited to reciprocals and fused multiply-add (no reassociation, no NaN/inf
 # assumptions): divisions by parameters become multiplications hoisted out of the loop.
@@ -40,15 +43,26 @@ FASTMATH = {"arcp", "contract"}
 _JIT = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH}
 _INLINE = _JIT | {"inline": "always"}  # helpers: no call (and no array refcount) per stage
 
-# layout of the parameter vector built by seat.simulate.parameter_vector
+# the parameter vector's slots, by name (seat.layout generates the layout from SeatParameters)
 (A_EF, DELTA_AS, H0, A_AS, ALPHA_AS, D1, D2, D3, DELTA_D, K_FF, BETA, GAMMA, K_D1, K_D3, K_U1,
  K_U3, D_D, D_U, M_TOT, G, P0, KAPPA, R, T_W, V_ADD, A_ADD, ALPHA_ADD, C, B, RHO_NORM, T_NORM,
- R_LAM, RESERVOIR, INERTIA_RATIO) = range(34)
-N_PARAMS = 34
+ R_LAM, RESERVOIR, INERTIA_RATIO) = (P_INDEX[name] for name in (
+    "A_ef", "delta_as", "h0", "A_as", "alpha_as", "d1", "d2", "d3", "delta_d", "k_ff", "beta",
+    "gamma", "k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u", "M_tot", "g", "p0", "kappa", "R", "T_w",
+    "V_add", "A_add", "alpha_add", "C", "b", "rho_norm", "T_norm", "r_lam", "reservoir",
+    "inertia_ratio"))
+# output columns, by name
+(O_Z, O_Z_DOT, O_X_DDOT, O_F_AS, O_F_D, O_F_FF, O_F_B, O_P_AS, O_P_ADD, O_M_AS, O_M_ADD, O_MDOT,
+ O_T_AS, O_T_ADD) = (O_INDEX[name] for name in (
+    "z", "z_dot", "x_ddot", "F_as", "F_d", "F_ff", "F_b", "p_as", "p_add", "m_as", "m_add", "mdot",
+    "T_as", "T_add"))
+V_STATE, M_AS_STATE = S_INDEX["v"], S_INDEX["m_as"]  # the rates' entries that are z̈ and ṁ
 
-# output columns, in order
-COLUMNS = ("z", "z_dot", "x_ddot", "F_as", "F_d", "F_ff", "F_b", "p_as", "p_add", "m_as", "m_add",
-           "mdot", "T_as", "T_add")
+# the state arithmetic on STATE tuples (_axpy, _sum, _ssprk3, _with_motion), generated for its length
+_helpers: dict[str, object] = {}
+exec(compile(tuple_helpers(), "<seat.layout.tuple_helpers>", "exec"), _helpers)
+_axpy, _sum, _ssprk3, _with_motion = (njit(inline="always", fastmath=FASTMATH, error_model="numpy")(_helpers[n])
+                                      for n in ("_axpy", "_sum", "_ssprk3", "_with_motion"))
 
 
 @njit(**_INLINE)
@@ -85,7 +99,7 @@ def _suspension_force(z, v, F, p_as, P):
 
 @njit(**_INLINE)
 def _shaker_rates(y, a_s, P):
-    """dy/dt on the shaker; ``a_s`` is the platform acceleration [m/s²] (eq. 2 in z).
+    """dy/dt on the shaker, in the order of STATE; ``a_s`` is the platform acceleration [m/s²] (eq. 2 in z).
 
     INERTIA_RATIO = M/(M + m_sh) adds the shear mechanism's inertia m_sh moving with z (a
     plant effect the paper's model neglects; 1 in the model): (M + m_sh) z̈ = ΣF - M g - M ẍ_s.
@@ -97,52 +111,31 @@ def _shaker_rates(y, a_s, P):
 
 
 @njit(**_INLINE)
-def _axpy7(y, c, k):
-    return (y[0] + c * k[0], y[1] + c * k[1], y[2] + c * k[2], y[3] + c * k[3], y[4] + c * k[4],
-            y[5] + c * k[5], y[6] + c * k[6])
-
-
-@njit(**_INLINE)
-def _sum7(a, b):
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4] + b[4], a[5] + b[5], a[6] + b[6])
-
-
-@njit(**_INLINE)
-def _ssprk3_7(y, h, k1, k2, k3):
-    """Shu-Osher SSP-RK3 update from stages at t (k1), t + h (k2), t + h/2 (k3)."""
-    w = h / 6.0
-    return (y[0] + w * (k1[0] + k2[0] + 4.0 * k3[0]), y[1] + w * (k1[1] + k2[1] + 4.0 * k3[1]),
-            y[2] + w * (k1[2] + k2[2] + 4.0 * k3[2]), y[3] + w * (k1[3] + k2[3] + 4.0 * k3[3]),
-            y[4] + w * (k1[4] + k2[4] + 4.0 * k3[4]), y[5] + w * (k1[5] + k2[5] + 4.0 * k3[5]),
-            y[6] + w * (k1[6] + k2[6] + 4.0 * k3[6]))
-
-
-@njit(**_INLINE)
 def _write_outputs(out, k, y, x_ddot, mdot, P):
     """Row k of the outputs at state y; x_ddot and ṁ come from the step's first stage."""
     z, v, F, p_as, p_add, m_as, m_add = y
     V_as = air_spring_volume(z, P[A_EF], P[DELTA_AS], P[H0])
     T_as = gas_temperature(p_as, V_as, m_as, P[R])
-    out[k, 0] = z
-    out[k, 1] = v
-    out[k, 2] = x_ddot
-    out[k, 3] = air_spring_force(p_as, P[A_EF], P[DELTA_AS], P[P0])
-    out[k, 4] = damper_force(v, P[D1], P[D2], P[D3], P[DELTA_D])
-    out[k, 5] = F
-    out[k, 6] = buffer_force(z, P[K_D1], P[K_D3], P[K_U1], P[K_U3], P[D_D], P[D_U])
-    out[k, 7] = p_as
-    out[k, 9] = m_as
-    out[k, 11] = mdot
-    out[k, 12] = T_as
+    out[k, O_Z] = z
+    out[k, O_Z_DOT] = v
+    out[k, O_X_DDOT] = x_ddot
+    out[k, O_F_AS] = air_spring_force(p_as, P[A_EF], P[DELTA_AS], P[P0])
+    out[k, O_F_D] = damper_force(v, P[D1], P[D2], P[D3], P[DELTA_D])
+    out[k, O_F_FF] = F
+    out[k, O_F_B] = buffer_force(z, P[K_D1], P[K_D3], P[K_U1], P[K_U3], P[D_D], P[D_U])
+    out[k, O_P_AS] = p_as
+    out[k, O_M_AS] = m_as
+    out[k, O_MDOT] = mdot
+    out[k, O_T_AS] = T_as
     if P[RESERVOIR] > 0.0:
         T_add = gas_temperature(p_add, P[V_ADD], m_add, P[R])
-        out[k, 8] = p_add
-        out[k, 10] = m_add
-        out[k, 13] = T_add
+        out[k, O_P_ADD] = p_add
+        out[k, O_M_ADD] = m_add
+        out[k, O_T_ADD] = T_add
     else:
-        out[k, 8] = np.nan
-        out[k, 10] = np.nan
-        out[k, 13] = np.nan
+        out[k, O_P_ADD] = np.nan
+        out[k, O_M_ADD] = np.nan
+        out[k, O_T_ADD] = np.nan
 
 
 @njit(**_JIT)
@@ -156,12 +149,12 @@ def run_shaker(params, a_s, fs, n_sub, y0, out):
     n = a_s.shape[0]
     P = to_fixed_tuple(params, N_PARAMS)  # a tuple of locals: loop-invariant, kept in registers
     h = 1.0 / (fs * n_sub)
-    y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6])
+    y = to_fixed_tuple(y0, N_STATE)
     for k in range(n):
         a0 = a_s[k]
         k1 = _shaker_rates(y, a0, P)
         # x_ddot = z_ddot + a_s
-        _write_outputs(out, k, y, k1[1] + a0, k1[5], P)
+        _write_outputs(out, k, y, k1[V_STATE] + a0, k1[M_AS_STATE], P)
         if k == n - 1:
             break
         da = (a_s[k + 1] - a0) / n_sub
@@ -171,9 +164,9 @@ def run_shaker(params, a_s, fs, n_sub, y0, out):
             a_end = a_start + da
             if j > 0:
                 k1 = _shaker_rates(y, a_start, P)
-            k2 = _shaker_rates(_axpy7(y, h, k1), a_end, P)
-            k3 = _shaker_rates(_axpy7(y, 0.25 * h, _sum7(k1, k2)), a_mid, P)
-            y = _ssprk3_7(y, h, k1, k2, k3)
+            k2 = _shaker_rates(_axpy(y, h, k1), a_end, P)
+            k3 = _shaker_rates(_axpy(y, 0.25 * h, _sum(k1, k2)), a_mid, P)
+            y = _ssprk3(y, h, k1, k2, k3)
 
 
 @njit(**_INLINE)
@@ -190,7 +183,9 @@ def _hermite(z0, v0, z1, v1, dt, s):
 
 @njit(**_INLINE)
 def _prescribed_rates(y, z, v, P):
-    F_dot, p_as_dot, p_add_dot, mdot = _gas_rates(z, v, y[2], y[3], y[4], y[5], y[6], P)
+    """dy/dt for a prescribed motion z, v (in the order of STATE): the motion is an input."""
+    _z, _v, F, p_as, p_add, m_as, m_add = y
+    F_dot, p_as_dot, p_add_dot, mdot = _gas_rates(z, v, F, p_as, p_add, m_as, m_add, P)
     return (0.0, 0.0, F_dot, p_as_dot, p_add_dot, mdot, -mdot)
 
 
@@ -205,10 +200,10 @@ def run_prescribed(params, z_in, v_in, fs, n_sub, y0, out):
     P = to_fixed_tuple(params, N_PARAMS)
     dt = 1.0 / fs
     h = dt / n_sub
-    y = (z_in[0], v_in[0], y0[2], y0[3], y0[4], y0[5], y0[6])
+    y = _with_motion(to_fixed_tuple(y0, N_STATE), z_in[0], v_in[0])
     for k in range(n):
-        k1 = _prescribed_rates(y, y[0], y[1], P)
-        _write_outputs(out, k, y, np.nan, k1[5], P)
+        k1 = _prescribed_rates(y, z_in[k], v_in[k], P)
+        _write_outputs(out, k, y, np.nan, k1[M_AS_STATE], P)
         if k == n - 1:
             break
         z0, v0, z1, v1 = z_in[k], v_in[k], z_in[k + 1], v_in[k + 1]
@@ -219,7 +214,7 @@ def run_prescribed(params, z_in, v_in, fs, n_sub, y0, out):
             ze, ve = _hermite(z0, v0, z1, v1, dt, s0 + 1.0 / n_sub)
             if j > 0:
                 k1 = _prescribed_rates(y, za, va, P)
-            k2 = _prescribed_rates(_axpy7(y, h, k1), ze, ve, P)
-            k3 = _prescribed_rates(_axpy7(y, 0.25 * h, _sum7(k1, k2)), zm, vm, P)
-            y = _ssprk3_7(y, h, k1, k2, k3)
-        y = (z1, v1, y[2], y[3], y[4], y[5], y[6])
+            k2 = _prescribed_rates(_axpy(y, h, k1), ze, ve, P)
+            k3 = _prescribed_rates(_axpy(y, 0.25 * h, _sum(k1, k2)), zm, vm, P)
+            y = _ssprk3(y, h, k1, k2, k3)
+        y = _with_motion(y, z1, v1)

@@ -9,13 +9,13 @@ paper's reported optimum. Parameter files are TOML; a value is either a number i
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import asdict, dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from seat import admissible
 from seat.units import UnitError, to_si
 
 
@@ -100,38 +100,13 @@ NUMERIC = tuple(f.name for f in fields(SeatParameters) if f.name not in ("reserv
 UNITS: dict[str, str] = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
 
 
-def _require(ok: bool, name: str, why: str) -> None:
-    if not ok:
-        raise ParameterError(f"parameter {name}: {why}")
-
-
 def validate(p: SeatParameters) -> None:
-    """Refuse a parameter set that is not physical, naming the first offending parameter."""
-    for name in NUMERIC:
-        value = getattr(p, name)
-        _require(isinstance(value, (int, float)) and not isinstance(value, bool), name,
-                 f"must be a number, got {value!r}")
-        _require(math.isfinite(value), name, f"must be finite, got {value!r}")
-    positive = ("A_ef", "delta_as", "h0", "delta_d", "m", "g", "p0", "R", "T_w", "V_add",
-                "C", "rho_norm", "T_norm")
-    for name in positive:
-        _require(getattr(p, name) > 0, name, f"must be > 0, got {getattr(p, name)!r}")
-    non_negative = ("A_as", "alpha_as", "d1", "d3", "k_ff", "k_d1", "k_d3", "k_u1", "k_u3",
-                    "m_s", "A_add", "alpha_add", "d_d")
-    for name in non_negative:
-        _require(getattr(p, name) >= 0, name, f"must be >= 0, got {getattr(p, name)!r}")
-    _require(p.kappa > 1, "kappa", f"must be > 1 (ratio of specific heats), got {p.kappa!r}")
-    _require(p.d_d < p.d_u, "d_d", f"must be below d_u ({p.d_d!r} >= {p.d_u!r})")
-    _require(0 < p.b < 1, "b", f"must lie in (0, 1), got {p.b!r}")
-    _require(p.b < p.r_lam < 1, "r_lam", f"must lie in (b, 1) = ({p.b!r}, 1), got {p.r_lam!r}")
-    _require(p.beta + p.gamma > 0, "beta",
-             f"beta + gamma must be > 0 for the friction to saturate, got {p.beta + p.gamma!r}")
-    # eq. 7: d1 + d2 u + d3 u^2 > 0 for all u, so the damper never feeds energy in
-    linear = p.d2 == 0 and p.d3 == 0 and p.d1 > 0
-    _require(linear or (p.d1 > 0 and p.d3 > 0 and p.d2**2 < 4 * p.d1 * p.d3), "d2",
-             f"d2^2 >= 4*d1*d3 ({p.d2**2:.4g} >= {4 * p.d1 * p.d3:.4g}): "
-             "the damper polynomial would feed energy in at some velocity")
-    _require(p.h0 + p.d_d / p.delta_as > 0, "h0", "air-spring volume must stay positive over the travel")
+    """Refuse a parameter set that is not physical, naming the first offending parameter (the
+    rules are :mod:`seat.admissible`'s, one per component)."""
+    found = admissible.problems({name: getattr(p, name) for name in NUMERIC})
+    if found:
+        name, why = found[0]
+        raise ParameterError(f"parameter {name}: {why}")
 
 
 # --- files -----------------------------------------------------------------------------------

@@ -31,22 +31,26 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from seat import kernel
-from seat.equilibrium import initial_state
+from seat import kernel, layout
+from seat.equilibrium import InitialState, initial_state
 from seat.forces import air_spring_volume
-from seat.parameters import ParameterError, SeatParameters
+from seat.parameters import NUMERIC, ParameterError, SeatParameters
 
 DEFAULT_MAX_STEP = 1e-3  # s
 MAX_FRICTION_RATE_STEP = 2.0  # (β+γ)·|ż|·h, below the SSP-RK3 stability limit 2.51
-SWITCHES = ("friction", "damper", "buffers", "heat_transfer")
 
 UNITS = {"z": "m", "z_dot": "m/s", "x_ddot": "m/s^2", "F_as": "N", "F_d": "N", "F_ff": "N",
          "F_b": "N", "p_as": "Pa", "p_add": "Pa", "m_as": "kg", "m_add": "kg", "mdot": "kg/s",
          "T_as": "K", "T_add": "K", "F_total": "N"}
 
 
-# z, z_dot, F_as, F_d, F_ff, F_b, p_as, m_as: finite in every mode and seat
-_ALWAYS_FINITE = [0, 1, 3, 4, 5, 6, 7, 9]
+_ALWAYS_FINITE = [layout.O_INDEX[name] for name in layout.ALWAYS_FINITE]
+
+# what switching a component off sets to zero in the parameter vector
+SWITCHED_OFF: dict[str, tuple[str, ...]] = {"friction": ("k_ff",), "damper": ("d1", "d2", "d3"),
+                                            "buffers": ("k_d1", "k_d3", "k_u1", "k_u3"),
+                                            "heat_transfer": ("alpha_as", "alpha_add")}
+SWITCHES = tuple(SWITCHED_OFF)
 
 
 class InputError(ValueError):
@@ -65,31 +69,23 @@ def parameter_vector(p: SeatParameters, load_mass: float, switch_off: Iterable[s
     if unknown:
         raise InputError(f"switch_off: unknown component {sorted(unknown)[0]!r} "
                          f"(known: {', '.join(SWITCHES)})")
-    P = np.zeros(kernel.N_PARAMS)
-    P[kernel.A_EF], P[kernel.DELTA_AS], P[kernel.H0] = p.A_ef, p.delta_as, p.h0
-    P[kernel.A_AS], P[kernel.ALPHA_AS] = p.A_as, p.alpha_as
-    P[kernel.D1], P[kernel.D2], P[kernel.D3], P[kernel.DELTA_D] = p.d1, p.d2, p.d3, p.delta_d
-    P[kernel.K_FF], P[kernel.BETA], P[kernel.GAMMA] = p.k_ff, p.beta, p.gamma
-    P[kernel.K_D1], P[kernel.K_D3], P[kernel.K_U1], P[kernel.K_U3] = p.k_d1, p.k_d3, p.k_u1, p.k_u3
-    P[kernel.D_D], P[kernel.D_U] = p.d_d, p.d_u
-    P[kernel.M_TOT], P[kernel.G], P[kernel.P0] = load_mass + p.m_s, p.g, p.p0
-    P[kernel.KAPPA], P[kernel.R], P[kernel.T_W] = p.kappa, p.R, p.T_w
-    P[kernel.V_ADD], P[kernel.A_ADD], P[kernel.ALPHA_ADD] = p.V_add, p.A_add, p.alpha_add
-    P[kernel.C], P[kernel.B], P[kernel.RHO_NORM] = p.C, p.b, p.rho_norm
-    P[kernel.T_NORM], P[kernel.R_LAM] = p.T_norm, p.r_lam
-    P[kernel.RESERVOIR] = 1.0 if p.reservoir else 0.0
     if not (isinstance(shear_inertia, numbers.Real) and math.isfinite(shear_inertia) and shear_inertia >= 0):
         raise InputError(f"shear_inertia: must be a mass >= 0 kg, got {shear_inertia!r}")
-    P[kernel.INERTIA_RATIO] = P[kernel.M_TOT] / (P[kernel.M_TOT] + shear_inertia)
-    if "friction" in off:
-        P[kernel.K_FF] = 0.0
-    if "damper" in off:
-        P[[kernel.D1, kernel.D2, kernel.D3]] = 0.0
-    if "buffers" in off:
-        P[[kernel.K_D1, kernel.K_D3, kernel.K_U1, kernel.K_U3]] = 0.0
-    if "heat_transfer" in off:
-        P[[kernel.ALPHA_AS, kernel.ALPHA_ADD]] = 0.0
+    values = {name: float(getattr(p, name)) for name in NUMERIC}
+    m_tot = load_mass + p.m_s
+    values |= {"M_tot": m_tot, "reservoir": 1.0 if p.reservoir else 0.0,
+               "inertia_ratio": m_tot / (m_tot + shear_inertia)}
+    for component in off:
+        values |= dict.fromkeys(SWITCHED_OFF[component], 0.0)
+    P = np.array([values[name] for name in layout.PARAMETERS])  # every slot by name: none is left 0
     return P
+
+
+def _state_vector(s: InitialState) -> np.ndarray:
+    """The kernel's initial state, in the order of :data:`seat.layout.STATE`."""
+    fields = {"z": s.z, "v": s.z_dot, "F_ff": s.F_ff, "p_as": s.p_as, "p_add": s.p_add, "m_as": s.m_as,
+              "m_add": s.m_add}
+    return np.array([fields[name] for name in layout.STATE])
 
 
 def default_substeps(fs: float) -> int:
@@ -166,7 +162,7 @@ def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: floa
     mass = _load(p, load_mass)
     P = parameter_vector(p, mass, switch_off, shear_inertia)
     s = initial_state(p, mass, z_initial)
-    y0 = np.array([s.z, s.z_dot, s.F_ff, s.p_as, s.p_add, s.m_as, s.m_add])
+    y0 = _state_vector(s)
     out = np.empty((a_s.size, len(kernel.COLUMNS)))
     kernel.run_shaker(P, a_s, float(fs), n_sub, y0, out)
     if substeps is None:
@@ -203,7 +199,7 @@ def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: floa
         p_start = air_mass * p.R * p.T_w / V0
         m_add = p_start * p.V_add / (p.R * p.T_w) if p.reservoir else 0.0
         s = replace(s, p_as=p_start, p_add=p_start, m_as=float(air_mass), m_add=m_add)
-    y0 = np.array([s.z, s.z_dot, s.F_ff, s.p_as, s.p_add, s.m_as, s.m_add])
+    y0 = _state_vector(s)
     if substeps is None:
         n_sub = _substeps_for_friction(P, float(np.max(np.abs(v_in))), fs, n_sub)
     out = np.empty((z_in.size, len(kernel.COLUMNS)))

@@ -2,7 +2,8 @@
 
 Parameter sets are drawn from the identification's covariance (``covariance.csv``, a
 multivariate normal about the identified values, seeded); a draw outside the model's valid range
-(a negative coefficient, a damper that would feed energy in) is drawn again. Each is simulated on
+(a negative coefficient, a damper that would feed energy in: :mod:`seat.admissible`) is drawn
+again, up to ten times the draws asked for. Each is simulated on
 the recorded platform accelerations of a condition, and the draws' 2.5 and 97.5 percentiles of
 the runs' mean SEAT and travel give a 95 % interval.
 """
@@ -38,6 +39,15 @@ def read_covariance(path: Path) -> tuple[list[str], np.ndarray]:
     return names, cov
 
 
+def admissible_draw(p: seat.SeatParameters, names: list[str], x: np.ndarray) -> seat.SeatParameters | None:
+    """``p`` with the values ``x`` of ``names``, or None when :mod:`seat.admissible` refuses them
+    (the one rule the parameter set and identification also use)."""
+    try:
+        return p.replace(**dict(zip(names, map(float, x), strict=True)))
+    except seat.ParameterError:
+        return None
+
+
 def draw(p: seat.SeatParameters, names: list[str], cov: np.ndarray, n: int, seed: int = SEED
          ) -> tuple[list[seat.SeatParameters], int]:
     """``n`` parameter sets about ``p`` with covariance ``cov``; and how many draws were refused."""
@@ -45,17 +55,12 @@ def draw(p: seat.SeatParameters, names: list[str], cov: np.ndarray, n: int, seed
     mean = np.array([getattr(p, k) for k in names])
     out, refused = [], 0
     while len(out) < n:
-        x = rng.multivariate_normal(mean, cov, method="eigh")
-        try:
-            q = p.replace(**dict(zip(names, map(float, x), strict=True)))
-        except seat.ParameterError:
+        q = admissible_draw(p, names, rng.multivariate_normal(mean, cov, method="eigh"))
+        if q is None:
             refused += 1
             if refused > 10 * n:
-                raise ValidationError(STAGE, "the covariance gives mostly unphysical parameter sets; "
-                                      "check covariance.csv") from None
-            continue
-        if q.d2**2 >= 4 * q.d1 * q.d3:  # the damper would feed energy in (DESIGN §Physics 2)
-            refused += 1
+                raise ValidationError(STAGE, f"the covariance gives mostly unphysical parameter sets ({refused} "
+                                      f"of {refused + len(out)} draws refused); check covariance.csv")
             continue
         out.append(q)
     return out, refused
