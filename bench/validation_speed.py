@@ -12,6 +12,7 @@ from pathlib import Path
 import recordings
 from pipeline.identify import identify
 from pipeline.validate import run, write
+from recordings import catalogue
 from recordings.virtual_rig import record_all
 
 LIMIT_S = 60.0
@@ -28,7 +29,8 @@ def main() -> None:
         v = run(rec, parameters)
         write(v, rec, parameters, Path(tmp) / "val")
         total = time.perf_counter() - t0
-        paths = [p for p in sorted(rec.glob("*.mcap")) if recordings.read_meta(p).test_kind in ("shaker", "damping")]
+        validation_kinds = catalogue.kinds_for(catalogue.VALIDATION)
+        paths = [p for p in sorted(rec.glob("*.mcap")) if recordings.read_meta(p).test_kind in validation_kinds]
         t0 = time.perf_counter()
         for p in paths:
             recordings.read(p)

@@ -30,6 +30,7 @@ import rerun.blueprint as rrb
 
 import recordings
 import seat
+from recordings import catalogue
 from recordings.catalogue import CHANNELS
 from validation.metrics import psd, transmissibility
 from validation.shaker import seat_for, simulation
@@ -152,7 +153,8 @@ def write_rrd(source: Path, out: Path, p: seat.SeatParameters | None = None) -> 
     rec = recordings.read(source)
     data, fs, kind = rec.data, rec.meta.sample_rate, rec.meta.test_kind
     t = data.index.to_numpy()
-    shaker = kind in ("shaker", "damping") and {"a_platform", "a_seat", "z"} <= set(data.columns)
+    shaker = (kind in catalogue.KINDS and catalogue.KINDS[kind].role == catalogue.VALIDATION
+              and set(catalogue.KINDS[kind].required) <= set(data.columns))
     sim = simulation(seat_for(p, rec.meta), data["a_platform"].to_numpy(), fs, rec.meta.load_mass) \
         if shaker and p is not None and rec.meta.load_mass > 0 else None
     channels = list(data.columns)

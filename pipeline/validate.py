@@ -24,6 +24,7 @@ import recordings
 import seat
 from identification.common import Timer
 from pipeline.outputs import publish, staging
+from recordings import catalogue
 from recordings.excitation import CLASSES
 from validation import checks as vchecks
 from validation.damping import Resonance, damping_test
@@ -66,7 +67,7 @@ def _recordings(folder: Path) -> tuple[list[Path], list[Path]]:
             kind = recordings.read_meta(path).test_kind
         except recordings.RecordingError as exc:
             raise ValidationError("recordings", str(exc)) from None
-        (shaker if kind == "shaker" else damping if kind == "damping" else []).append(path)
+        (shaker if kind == catalogue.SHAKER else damping if kind == catalogue.DAMPING else []).append(path)
     if not shaker:
         raise ValidationError(STAGE, f"no shaker recording in {folder} (make recordings, or RECORDINGS=dir)")
     return shaker, damping

@@ -15,33 +15,43 @@ from recordings.format import RecordingError
 
 @dataclass(frozen=True)
 class Channel:
-    """A signal the rig records."""
+    """A signal the rig records: its SI unit, what it is, which way is positive, and its frame."""
 
     name: str
     unit: str
     text: str
+    positive: str  # the sign convention: what a positive reading means
+    frame: str  # the origin the reading is measured from
 
 
 CHANNELS: dict[str, Channel] = {c.name: c for c in (
     Channel("z", "m", "suspension relative displacement x - x_s, the paper's coordinate (free travel "
-            "d_d < z < d_u)"),
-    Channel("F", "N", "load-cell force on the held upper part, positive pushing it up"),
-    Channel("p_as", "Pa", "air-spring pressure, absolute"),
-    Channel("p_add", "Pa", "reservoir pressure, absolute"),
-    Channel("mdot", "kg/s", "throttle mass flow, positive into the air spring"),
-    Channel("h_as", "m", "air-spring height (its own coordinate; V_as = A_ef h_as)"),
-    Channel("s_d", "m", "damper stroke (its own coordinate)"),
-    Channel("v_d", "m/s", "damper velocity (its own coordinate)"),
-    Channel("F_d", "N", "damper force on its upper eye, positive pushing it up"),
-    Channel("a_platform", "m/s^2", "platform (cabin floor) vertical acceleration"),
-    Channel("x_platform", "m", "platform vertical displacement"),
-    Channel("a_seat", "m/s^2", "seat (suspended mass) vertical acceleration"),
+            "d_d < z < d_u)", "seat moving up relative to the platform (extension)",
+            "absolute: the model's z, in which the buffers sit at d_d and d_u"),
+    Channel("F", "N", "load-cell force on the held upper part", "pushing the held part up (the suspension "
+            "carrying it)", "absolute (a load-cell offset is fitted where a stage needs one)"),
+    Channel("p_as", "Pa", "air-spring pressure", "above vacuum", "absolute"),
+    Channel("p_add", "Pa", "reservoir pressure", "above vacuum", "absolute"),
+    Channel("mdot", "kg/s", "throttle mass flow", "air flowing into the air spring", "absolute"),
+    Channel("h_as", "m", "air-spring height (its own coordinate; V_as = A_ef h_as)", "the air spring "
+            "extending", "absolute: h_as = 0 at zero volume"),
+    Channel("s_d", "m", "damper stroke (its own coordinate)", "the damper extending",
+            "any constant offset (only its changes are used)"),
+    Channel("v_d", "m/s", "damper velocity (its own coordinate)", "the damper extending", "absolute"),
+    Channel("F_d", "N", "damper force on its upper eye", "pushing the upper eye up (away from the lower)",
+            "absolute (an offset is fitted)"),
+    Channel("a_platform", "m/s^2", "platform (cabin floor) vertical acceleration", "upwards",
+            "inertial (its mean is taken off)"),
+    Channel("x_platform", "m", "platform vertical displacement", "upwards", "any constant offset"),
+    Channel("a_seat", "m/s^2", "seat (suspended mass) vertical acceleration", "upwards", "inertial"),
 )}
+
+CHARACTERISATION, VALIDATION = "characterisation", "validation"  # what a test kind is for
 
 
 @dataclass(frozen=True)
 class TestKind:
-    """One kind of rig test: what the rig does, and what it records."""
+    """One kind of rig test: what the rig does, what it records, and what it is for."""
 
     __test__ = False  # not a pytest class
 
@@ -49,9 +59,18 @@ class TestKind:
     title: str
     paper: str  # where the paper describes it
     protocol: str
-    required: tuple[str, ...]
+    required: tuple[str, ...]  # channels every consumer of the test reads
     figures: dict[str, float] = field(default_factory=dict)  # the protocol's numbers, SI
+    optional: tuple[str, ...] = ()  # channels recorded when the rig has them, read by no stage
+    role: str = CHARACTERISATION  # CHARACTERISATION (identification) or VALIDATION (shaker runs)
 
+    @property
+    def channels(self) -> tuple[str, ...]:
+        """Required, then optional channels."""
+        return self.required + self.optional
+
+
+SHAKER, DAMPING = "shaker", "damping"  # the validation kinds, by name
 
 KINDS: dict[str, TestKind] = {k.name: k for k in (
     TestKind("geometry", "Shear-mechanism geometry", "§3.4 (reduction ratios)",
@@ -90,19 +109,27 @@ KINDS: dict[str, TestKind] = {k.name: k for k in (
              "a regulator at 0.48 bar/min from atmospheric to the air-spring pressure; the mass flow is "
              "measured (positive into the air spring).",
              ("p_as", "p_add", "mdot"), {"p_as_pa": 8e5, "ramp_pa_per_s": 0.48e5 / 60}),
-    TestKind("shaker", "Shaker run", "§3.5, §5.3, Figs. 7, 15, 16",
+    TestKind(SHAKER, "Shaker run", "§3.5, §5.3, Figs. 7, 15, 16",
              "The loaded seat on the vibration platform driven by an excitation (WNP, EM3, EM6), 180 s "
              "by default, three runs per condition (ISO 10326-1); platform acceleration and "
              "displacement, seat acceleration, suspension relative displacement.",
-             ("a_platform", "x_platform", "a_seat", "z"), {"duration_s": 180.0}),
-    TestKind("damping", "ISO 10326-1 damping test", "ISO 10326-1 (referenced by ISO 7096)",
+             ("a_platform", "a_seat", "z"), {"duration_s": 180.0}, optional=("x_platform",), role=VALIDATION),
+    TestKind(DAMPING, "ISO 10326-1 damping test", "ISO 10326-1 (referenced by ISO 7096)",
              "The seat loaded with a 75 kg inert mass, driven by a logarithmic sinusoidal sweep through "
              "the suspension's resonance at constant platform displacement amplitude; the "
              "transmissibility at resonance. The amplitude (+/-10 mm) and sweep are this project's "
              "choice, not figures confirmed from the standard's text.",
-             ("a_platform", "x_platform", "a_seat", "z"),
-             {"load_kg": 75.0, "f_start_hz": 0.5, "f_end_hz": 3.0, "sweep_s": 120.0, "amplitude_m": 0.010}),
+             ("a_platform", "a_seat", "z"),
+             {"load_kg": 75.0, "f_start_hz": 0.5, "f_end_hz": 3.0, "sweep_s": 120.0, "amplitude_m": 0.010},
+             optional=("x_platform",), role=VALIDATION),
 )}
+
+
+
+
+def kinds_for(role: str) -> tuple[str, ...]:
+    """The test kinds of ``role`` (CHARACTERISATION or VALIDATION), in catalogue order."""
+    return tuple(k for k, v in KINDS.items() if v.role == role)
 
 
 def kind(name: str) -> TestKind:

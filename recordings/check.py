@@ -63,7 +63,7 @@ def _ranges(rec: Recording) -> dict[str, tuple[float, float]]:
 def _excitation(rec: Recording) -> tuple[excitation.Conformance | None, list[str]]:
     """The shaker input's conformance to its class, and what is wrong with it."""
     m = rec.meta
-    if m.test_kind != "shaker" or "a_platform" not in rec.data:
+    if m.test_kind != catalogue.SHAKER or "a_platform" not in rec.data:
         return None, []
     if m.excitation not in excitation.CLASSES:
         return None, [f"excitation {m.excitation!r} is not a known class ({', '.join(excitation.CLASSES)}); "

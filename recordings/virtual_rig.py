@@ -106,11 +106,11 @@ def plan(config: RigConfig) -> list[Run]:
         for m in config.loads:
             for exc in config.excitations:
                 for k in range(1, config.runs_per_condition + 1):
-                    runs.append(Run(f"shaker_{seat_name}_{m:g}kg_{exc}_run{k}", "shaker", seat_name, m,
+                    runs.append(Run(f"shaker_{seat_name}_{m:g}kg_{exc}_run{k}", catalogue.SHAKER, seat_name, m,
                                     config.shaker_fs, exc, k, {"duration_s": config.shaker_duration}))
     for seat_name in config.seats:
-        d = fig["damping"]
-        runs.append(Run(f"damping_{seat_name}_{d['load_kg']:g}kg", "damping", seat_name, d["load_kg"],
+        d = fig[catalogue.DAMPING]
+        runs.append(Run(f"damping_{seat_name}_{d['load_kg']:g}kg", catalogue.DAMPING, seat_name, d["load_kg"],
                         config.shaker_fs, "sine sweep", 1, d))
     return runs
 
@@ -312,7 +312,7 @@ FITTED_SENSORS: dict[str, dict[str, sensors.Sensor]] = {"friction": {"z": sensor
 PLANTS: dict[str, Plant] = {"geometry": _geometry, "air_spring": _air_spring,
                             "air_spring_relaxation": _relaxation, "damper": _damper,
                             "friction": _friction, "buffers": _buffers, "throttle": _throttle,
-                            "shaker": _shaker, "damping": _damping}
+                            catalogue.SHAKER: _shaker, catalogue.DAMPING: _damping}
 
 
 # --- recording ---------------------------------------------------------------------------------
@@ -338,18 +338,15 @@ def record(run: Run, truth: Truth, config: RigConfig) -> tuple[TestMeta, pd.Data
     return meta, data
 
 
-NOT_CHARACTERISATION = ("shaker", "damping")
-
-
 def record_runs(folder: Path | str, truth: Truth, config: RigConfig,
                 kinds: tuple[str, ...] | None = None) -> Path:
     """Write the runs of :func:`plan` whose kind is in ``kinds`` (by default every characterisation
-    test: all but the shaker and damping runs) to ``folder``, as plain recordings without a
+    test of the catalogue) to ``folder``, as plain recordings without a
     manifest: a scratch set for identification, not a rig folder (:func:`record_all`)."""
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     for run in plan(config):
-        if run.kind in kinds if kinds is not None else run.kind not in NOT_CHARACTERISATION:
+        if run.kind in (kinds if kinds is not None else catalogue.kinds_for(catalogue.CHARACTERISATION)):
             meta, data = record(run, truth, config)
             write(out / f"{run.name}.mcap", meta, data)
     return out
@@ -361,7 +358,7 @@ def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:
            "[sensor_effects]"] + [f"{k} = {str(v).lower()}" for k, v in asdict(config.sensors).items()]
     calibration = ["# sensor chain: noise r.m.s., offset bound, 16-bit range, in SI",
                    f"anti_alias = \"{sensors.AA_ORDER}th-order Butterworth at {sensors.AA_CUTOFF} fs\""]
-    for name in catalogue.KINDS[run.kind].required:
+    for name in catalogue.KINDS[run.kind].channels:
         s = (sensors.SENSORS | FITTED_SENSORS.get(run.kind, {}))[name]
         calibration.append(f"{name} = {{ noise_rms = {s.noise_rms!r}, offset_max = {s.offset_max!r}, "
                            f"range = [{s.range_lo!r}, {s.range_hi!r}], lsb = {s.lsb!r}, "

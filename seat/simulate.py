@@ -131,7 +131,7 @@ def _check_finite(out: np.ndarray, what: str) -> None:
 def _frame(out: np.ndarray, fs: float, n_sub: int) -> pd.DataFrame:
     """The outputs as a DataFrame; ``attrs`` carry the units and the integrator steps used."""
     t = pd.Index(np.arange(out.shape[0]) / fs, name="t")
-    df = pd.DataFrame(out, index=t, columns=list(kernel.COLUMNS), copy=False)
+    df = pd.DataFrame(out, index=t, columns=list(layout.COLUMNS), copy=False)
     df.attrs["units"] = {c: UNITS[c] for c in df.columns}
     df.attrs["substeps"] = n_sub
     df.attrs["step_s"] = 1.0 / (fs * n_sub)
@@ -163,7 +163,7 @@ def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: floa
     P = parameter_vector(p, mass, switch_off, shear_inertia)
     s = initial_state(p, mass, z_initial)
     y0 = _state_vector(s)
-    out = np.empty((a_s.size, len(kernel.COLUMNS)))
+    out = np.empty((a_s.size, len(layout.COLUMNS)))
     kernel.run_shaker(P, a_s, float(fs), n_sub, y0, out)
     if substeps is None:
         finer = _substeps_for_friction(P, float(np.max(np.abs(out[:, 1]))), fs, n_sub)
@@ -202,7 +202,7 @@ def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: floa
     y0 = _state_vector(s)
     if substeps is None:
         n_sub = _substeps_for_friction(P, float(np.max(np.abs(v_in))), fs, n_sub)
-    out = np.empty((z_in.size, len(kernel.COLUMNS)))
+    out = np.empty((z_in.size, len(layout.COLUMNS)))
     kernel.run_prescribed(P, z_in, np.ascontiguousarray(v_in), float(fs), n_sub, y0, out)
     _check_finite(out, "z")
     df = _frame(out, fs, n_sub)

@@ -108,4 +108,14 @@ def test_missing_required_channel_refused(tmp_path):
     res = cli(str(path), "--test", "shaker", "--column", "acc_floor_g=a_platform:g", "--time", "time",
               "--out", str(tmp_path / "x.mcap"))
     assert res.returncode == 2
-    assert "channel 'x_platform' required by a shaker test is missing" in res.stderr
+    assert "channel 'a_seat' required by a shaker test is missing" in res.stderr
+
+
+def test_shaker_run_without_platform_displacement_imports(tmp_path):
+    """x_platform is optional for a shaker run (catalogue: validation never reads it)."""
+    path = _write(tmp_path, SHAKER_HEAD + _shaker_rows())
+    res = cli(str(path), "--test", "shaker", "--column", "acc_floor_g=a_platform:g", "--column",
+              "acc_seat_g=a_seat:g", "--column", "stroke_mm=z:mm", "--time", "time", "--out", str(tmp_path / "x.mcap"))
+    assert res.returncode == 0, res.stderr
+    rec = recordings.read(tmp_path / "x.mcap")
+    assert set(rec.data.columns) == {"a_platform", "a_seat", "z"}

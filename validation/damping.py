@@ -8,6 +8,7 @@ from pathlib import Path
 
 import recordings
 import seat
+from recordings import catalogue
 from validation.metrics import resonance
 from validation.shaker import STAGE, ValidationError, seat_for, simulate_run
 
@@ -28,7 +29,7 @@ def damping_test(path: Path, p: seat.SeatParameters) -> Resonance:
         rec = recordings.read(path)
     except recordings.RecordingError as exc:
         raise ValidationError(STAGE, str(exc)) from None
-    for c in ("a_platform", "a_seat"):
+    for c in catalogue.KINDS[catalogue.DAMPING].required:
         if c not in rec.data.columns:
             raise ValidationError(STAGE, f"{path}: damping recording lacks channel {c}")
     fs, a_p = rec.meta.sample_rate, rec.data["a_platform"].to_numpy()

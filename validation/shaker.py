@@ -17,6 +17,7 @@ import pandas as pd
 
 import recordings
 import seat
+from recordings import catalogue
 from recordings.excitation import Conformance, conformance
 from validation.metrics import (
     Transmissibility,
@@ -91,7 +92,7 @@ class RunComparison:
         return self.simulated.travel / self.measured.travel - 1
 
 
-REQUIRED = ("a_platform", "a_seat", "z")
+REQUIRED = catalogue.KINDS[catalogue.SHAKER].required  # a_platform, a_seat, z
 
 
 def seat_for(p: seat.SeatParameters, meta: recordings.TestMeta) -> seat.SeatParameters:
