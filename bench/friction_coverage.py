@@ -16,6 +16,7 @@ import numpy as np
 import seat
 from identification import friction
 from identification.common import RecordingSet
+from identification.stage import Prior
 from recordings.virtual_rig import RigConfig, Truth, record_runs
 
 
@@ -23,7 +24,7 @@ def standard_scores(seed: int, truth: seat.SeatParameters) -> np.ndarray:
     """(value - truth) / stderr of k_ff, β, γ for one noise seed."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = record_runs(tmp, Truth.from_modified(truth), RigConfig.noise_only(seed=seed), ("friction",))
-        r = friction.identify(RecordingSet(folder), truth)
+        r = friction.identify(RecordingSet(folder), Prior(truth))
     return np.array([(r.values[k] - getattr(truth, k)) / r.stderr[k] for k in friction.NAMES])
 
 

@@ -16,8 +16,9 @@ import numpy as np
 
 import seat
 from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
+from identification.stage import Prior, Stage
 
-STAGE = "air_spring"
+NAME = "air_spring"
 
 
 _H0 = 0.01  # m: with δ_as = 1, V = A_ef (z + h0) = A_ef h_as for z = h_as - h0
@@ -49,10 +50,11 @@ def _pressure_fit(base, h, p_meas, fs, A_ef, alpha_start, vary_alpha: bool):
     return lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
 
 
-def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
+def identify(recs: RecordingSet, start: Prior) -> StageResult:
     """A_ef from the slow triangle, α_as and the air mass from the relaxation."""
-    slow = recs.find("air_spring", STAGE)[0]
-    relax = recs.find("air_spring_relaxation", STAGE)[0]
+    base = start.parameters
+    slow = recs.find("air_spring", NAME)[0]
+    relax = recs.find("air_spring_relaxation", NAME)[0]
     p0 = base.p0
     # eq. 3 in the air spring's own coordinate, p - p0 = (F - F_0)/A_ef, F_0 a load-cell offset. The
     # force is the regressor: relative to its swing its noise is a quarter of the pressure's, so
@@ -62,13 +64,13 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
     F = slow.data["F"].to_numpy()
     fit_area = area.fit(gauge, area.make_params(A_ef=dict(value=5e-3, min=1e-4, max=0.1), F_0=dict(value=0.0)),
                         F=F)
-    (values, errors) = check_fit(STAGE, fit_area, ["A_ef"])
+    (values, errors) = check_fit(NAME, fit_area, ["A_ef"])
     A_ef = values["A_ef"]
 
     # α_as from the relaxation (the quick compression held still)
     h_r, p_r = relax.data["h_as"].to_numpy(), relax.data["p_as"].to_numpy()
     fit_relax = _pressure_fit(base, h_r, p_r, relax.meta.sample_rate, A_ef, base.alpha_as, vary_alpha=True)
-    v_relax, e_relax = check_fit(STAGE, fit_relax, ["alpha_as", "air_mass"])
+    v_relax, e_relax = check_fit(NAME, fit_relax, ["alpha_as", "air_mass"])
     alpha = v_relax["alpha_as"]
 
     # the pressure model on the slow triangle, with α_as as found; then with α_as free, to show
@@ -76,7 +78,7 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
     h_s, p_s = slow.data["h_as"].to_numpy(), slow.data["p_as"].to_numpy()
     fs_s = slow.meta.sample_rate
     fit_slow = _pressure_fit(base, h_s, p_s, fs_s, A_ef, alpha, vary_alpha=False)
-    check_fit(STAGE, fit_slow, ["air_mass"])
+    check_fit(NAME, fit_slow, ["air_mass"])
     fit_free = _pressure_fit(base, h_s, p_s, fs_s, A_ef, alpha, vary_alpha=True)
     free = fit_free.params["alpha_as"]
     # the same with the pressure reading drifting by 500 Pa over the run (0.1 % of reading)
@@ -102,7 +104,7 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
              f"α_as is identified for A_as = {base.A_as:g} m² (Appendix A): only the product α_as·A_as "
              "is identifiable"]
     if not np.isfinite(sensitivity):
-        raise IdentificationError(STAGE, "the pressure model could not be simulated; check the recordings")
+        raise IdentificationError(NAME, "the pressure model could not be simulated; check the recordings")
 
     def plot(fig):
         ax = fig.add_subplot(1, 3, 1)
@@ -135,5 +137,10 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
                 "nrmse_pressure_relaxation": nrmse(p_model_relax, p_r),
                 "nrmse_pressure_relaxation_hold": nrmse(p_model_relax[hold], p_r[hold])}
     stderr = {"A_ef": errors["A_ef"], "alpha_as": e_relax["alpha_as"]}
-    return StageResult(STAGE, {"A_ef": A_ef, "alpha_as": alpha}, stderr, report, goodness, [],
+    return StageResult(NAME, {"A_ef": A_ef, "alpha_as": alpha}, stderr, report, goodness, [],
                        correlations=correlations(fit_relax, ["alpha_as", "air_mass"]), notes=notes, plot=plot)
+
+
+STAGE = Stage(NAME, "eqs. 3-6 (A_ef), eq. 4 (α_as), §3.4, Fig. 3",
+              {"air_spring": ("F", "p_as", "h_as"), "air_spring_relaxation": ("p_as", "h_as")}, ("A_ef", "alpha_as"),
+              identify, informative="nrmse_pressure_relaxation_hold")

@@ -25,10 +25,11 @@ from identification.common import (
     cycle_frequency,
     nrmse,
 )
-from identification.friction import friction_model, motion_path, white_noise_level
+from identification.stage import Prior, Stage
+from identification.suspension import load_cell_force, motion_path, white_noise_level
 from seat.forces import buffer_force
 
-STAGE = "buffers"
+NAME = "buffers"
 NAMES = ["k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u"]
 
 
@@ -39,7 +40,7 @@ def _buffer_data(runs, prior: seat.SeatParameters, z_readings: list[np.ndarray],
     for r, z_meas, F in zip(runs, z_readings, forces, strict=True):
         fs = r.meta.sample_rate
         z, v, v_smooth = motion_path(z_meas, fs, cycle_frequency(r, "z"))
-        F_rest = friction_model(no_buffers, z, v, v_smooth, r.data["p_as"].to_numpy(), fs)[0]
+        F_rest = load_cell_force(no_buffers, z, v, v_smooth, r.data["p_as"].to_numpy(), fs)[0]
         # the path, not the raw reading, in the buffers' law: its noise would dilute the stiffnesses
         data.append((z, F - F_rest, r))
     return data
@@ -73,15 +74,18 @@ def _bootstrap(result, runs, data, prior, friction_samples, residual) -> np.ndar
     return np.array(out)
 
 
-def identify(recs: RecordingSet, prior: seat.SeatParameters,
-             friction_samples: dict[str, np.ndarray] | None = None) -> StageResult:
-    """``prior`` carries the earlier stages' values (air spring, damper, friction);
-    ``friction_samples``, the friction stage's bootstrap replicates, carry its uncertainty over."""
-    runs = recs.find("buffers", STAGE)
+def identify(recs: RecordingSet, start: Prior) -> StageResult:
+    """``start.parameters`` carries the earlier stages' values (air spring, damper, friction); the
+    friction stage's bootstrap replicates (``start.results["friction"].samples``), where it ran,
+    carry its uncertainty over."""
+    prior = start.parameters
+    friction = start.results.get("friction")
+    friction_samples = friction.samples if friction is not None else {}
+    runs = recs.find("buffers", NAME)
     data = _buffer_data(runs, prior, [r.data["z"].to_numpy() for r in runs], [r.data["F"].to_numpy() for r in runs])
     z_all = np.concatenate([d[0] for d in data])
     if z_all.min() >= prior.d_d or z_all.max() <= prior.d_u:
-        raise IdentificationError(STAGE, "the strokes do not reach both buffers (below d_d and above d_u "
+        raise IdentificationError(NAME, "the strokes do not reach both buffers (below d_d and above d_u "
                                   "of the prior); check the buffer recordings")
 
     def make_params():
@@ -99,7 +103,7 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters,
         return np.concatenate([buffer_force(z, *v[:4], v[4], v[5]) - F_b for z, F_b, _ in sets])
 
     result = lmfit.minimize(residual, make_params(), args=(data,), method="least_squares", x_scale="jac")
-    values, errors = check_fit(STAGE, result, NAMES)
+    values, errors = check_fit(NAME, result, NAMES)
     replicates = _bootstrap(result, runs, data, prior, friction_samples or {}, residual)
     spread = bootstrap_spread(replicates)
     errors = {n: max(errors[n], float(spread[k])) for k, n in enumerate(NAMES)}
@@ -131,5 +135,9 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters,
              f"with the deeper run: {describe(result)}"]
     report = (f"both runs:\n{lmfit.fit_report(result)}\n\nthe paper's ±80 mm run alone:\n"
               f"{lmfit.fit_report(paper_only)}")
-    return StageResult(STAGE, values, errors, report, goodness, [], correlations=correlations(result, NAMES),
+    return StageResult(NAME, values, errors, report, goodness, [], correlations=correlations(result, NAMES),
                        notes=notes, plot=plot, samples={n: replicates[:, k] for k, n in enumerate(NAMES)})
+
+
+STAGE = Stage(NAME, "eqs. 9-11 (restoring signs), §3.4, Fig. 6", {"buffers": ("F", "z", "p_as")}, tuple(NAMES),
+              identify, informative="nrmse_contact", after=("geometry", "air_spring", "damper", "friction"))

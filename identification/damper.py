@@ -18,12 +18,26 @@ from identification.common import (
     cycle_frequency,
     nrmse,
 )
+from identification.stage import Prior, Stage
+from seat import admissible
+from seat.forces import damper_force
 
-STAGE = "damper"
+NAME = "damper"
 
 
 def _eq7(u, d1, d2, d3, F_0):
-    return -(d1 * u + d2 * u**2 + d3 * u**3) + F_0
+    """Eq. 7 in the damper's own coordinate (δ_d = 1), plus the load cell's offset F_0 [N]."""
+    return damper_force(u, d1, d2, d3, 1.0) + F_0
+
+
+def refuse_inadmissible(values: dict[str, float]) -> None:
+    """Refuse fitted coefficients that :func:`seat.admissible.damper` (the parameter set's own rule)
+    refuses, in the damper's own coordinate (δ_d = 1)."""
+    found = admissible.damper(values | {"delta_d": 1.0})
+    if found:
+        name, why = found[0]
+        raise IdentificationError(NAME, f"the fitted polynomial is not admissible ({name}: {why}); "
+                                  "check the damper recordings' velocity range and sign")
 
 
 def _steady(rec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[float, float, float, float]]:
@@ -46,8 +60,9 @@ def _noise(x: np.ndarray, model: np.ndarray) -> float:
     return max(float(np.std(x - model)), 1e-12 * float(np.ptp(x)))
 
 
-def identify(recs: RecordingSet) -> StageResult:
-    runs = recs.find("damper", STAGE)
+def identify(recs: RecordingSet, start: Prior) -> StageResult:
+    """d1, d2, d3 from the damper's sine runs (``start`` is not needed: the damper is tested alone)."""
+    runs = recs.find("damper", NAME)
     data = [_steady(r) for r in runs]
     # One fit of everything the runs measured: each run's sine (amplitude, frequency, phase,
     # offset) against its stroke and velocity, and eq. 7 against its force at the sine's velocity.
@@ -87,13 +102,11 @@ def identify(recs: RecordingSet) -> StageResult:
         return np.concatenate(parts)
 
     fit = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
-    values, errors = check_fit(STAGE, fit, ["d1", "d2", "d3"], may_be_zero=("d2",))
+    values, errors = check_fit(NAME, fit, ["d1", "d2", "d3"], may_be_zero=("d2",))
     u = np.concatenate([motion(fit.params, n, t)[1] for n, (t, *_rest) in enumerate(data)])
     F = np.concatenate([d[3] for d in data])
     best = force(fit.params, u)
-    if values["d2"] ** 2 >= 4 * values["d1"] * values["d3"]:
-        raise IdentificationError(STAGE, "the fitted polynomial has d2² >= 4·d1·d3 and would feed energy in; "
-                                  "check the damper recordings' velocity range and sign")
+    refuse_inadmissible(values)
     fast = np.abs(u) > 0.5 * np.max(np.abs(u))
 
     def plot(fig):
@@ -106,6 +119,10 @@ def identify(recs: RecordingSet) -> StageResult:
         ax.set_ylabel("damper force F_d [N]")
         ax.legend()
 
-    return StageResult(STAGE, values, errors, lmfit.fit_report(fit),
+    return StageResult(NAME, values, errors, lmfit.fit_report(fit),
                        {"nrmse": nrmse(best, F), "nrmse_fast_half": nrmse(best[fast], F[fast])},
                        [], correlations=correlations(fit, ["d1", "d2", "d3"]), plot=plot)
+
+
+STAGE = Stage(NAME, "eq. 7, §3.4, Fig. 4", {"damper": ("F_d", "v_d", "s_d")}, ("d1", "d2", "d3"), identify,
+              informative="nrmse_fast_half")

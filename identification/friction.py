@@ -1,24 +1,20 @@
 """Friction stage: k_ff, β, γ of the Bouc-Wen law (eq. 8, with the sign of the γ term corrected)
 from the two small triangle runs (§3.4, Fig. 5).
 
-The model of the load-cell force is F = F_as + F_d + F_ff + F_b with the air-spring force from
-the measured pressure (eq. 3 with the identified A_ef and δ_as), the damper force from the
-identified polynomial (eq. 7), the buffers (zero in ±2 mm about ride height), and the friction
-force simulated along the measured motion for candidate k_ff, β, γ. The parameters are fitted as
-k_ff, s = β + γ and d = β - γ; β and γ follow. A parametric bootstrap (see _bootstrap), which
-accounts for the displacement's noise, corrects their bias and gives their standard errors: the
-replicates' spread and the bias taken off, in quadrature (or lmfit's, when larger).
+The model of the load-cell force (:func:`identification.suspension.load_cell_force`) is
+F = F_as + F_d + F_ff + F_b with the air-spring force from the measured pressure (eq. 3 with
+the identified A_ef and δ_as), the damper force from the identified polynomial (eq. 7), the
+buffers (zero in ±2 mm about ride height), and the friction force simulated along the measured
+motion for candidate k_ff, β, γ. The parameters are fitted as k_ff, s = β + γ and d = β - γ; β
+and γ follow. A parametric bootstrap (see _bootstrap), which accounts for the displacement's
+noise, corrects their bias and gives their standard errors: the replicates' spread and the bias
+taken off, in quadrature (or lmfit's, when larger).
 """
 
 from __future__ import annotations
 
-import itertools
-
 import lmfit
 import numpy as np
-from scipy import signal
-from scipy.interpolate import PchipInterpolator
-from scipy.optimize import isotonic_regression
 
 import seat
 from identification.common import (
@@ -31,84 +27,19 @@ from identification.common import (
     cycle_frequency,
     nrmse,
 )
-from seat.forces import air_spring_force, buffer_force, damper_force
+from identification.stage import Prior, Stage
+from identification.suspension import load_cell_force, motion_path, white_noise_level
 
-STAGE = "friction"
+NAME = "friction"
 NAMES = ("k_ff", "beta", "gamma")
-SMOOTH_HARMONIC = 20  # the velocity's direction is judged on z low-passed at this multiple of the test's rate
-SG_WINDOW_S = 0.012  # s, the local cubic smoothing of the path (the rig rounds its reversals over 20 ms)
-DAMPER_HZ = 100.0  # the damper's velocity: the path low-passed here (keeps the reversals' 20 ms rounding)
 
 
-def motion_path(z: np.ndarray, fs: float, cycle_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(path, path velocity, damper velocity) of the suspension from its measured displacement.
-
-    The displacement transducer's noise (0.05 mm) is a fifth of the friction's pre-sliding
-    length (about 0.25 mm) and, differentiated, larger than the slow run's velocity: fed as it is,
-    it would reverse the model's friction at random. Friction is rate-independent, so only the
-    path matters: between the reversals of the smoothed motion (zero-phase 4th-order Butterworth
-    at SMOOTH_HARMONIC × the test's rate) the rig moves one way, and the path is the isotonic
-    (monotone least-squares) fit of the measured z there. It keeps each reversal's true extreme,
-    which any low-pass would round off. The damper's velocity is the path's, low-passed at
-    DAMPER_HZ: light enough to keep the 20 ms rounding of the reversals
-    (a heavier low-pass shifts the damper's force by up to 2 N there), heavy enough for the noise.
-    """
-    sos = signal.butter(4, min(SMOOTH_HARMONIC * cycle_hz, 0.4 * fs), fs=fs, output="sos")
-    z_smooth = signal.sosfiltfilt(sos, z)
-    v_smooth = np.gradient(z_smooth, 1.0 / fs)
-    # the direction changes only when the smoothed motion clearly runs the other way (5 % of its
-    # peak speed): a hold keeps the direction it had, so its noise cannot fake reversals
-    threshold = 0.05 * np.max(np.abs(v_smooth))
-    rising = np.empty(z.size, bool)
-    up = bool(v_smooth[np.argmax(np.abs(v_smooth) > threshold)] > 0)
-    for k, vk in enumerate(v_smooth):
-        if (vk < -threshold and up) or (vk > threshold and not up):
-            up = not up
-        rising[k] = up
-    edges = np.flatnonzero(np.diff(rising)) + 1
-    # each reversal sits at the extreme of the smoothed z near where its velocity passes the
-    # threshold (a zero-phase filter keeps a symmetric reversal's extreme in place)
-    w = max(1, round(fs / (SMOOTH_HARMONIC * cycle_hz)))
-    refined = []
-    for e in edges:
-        lo, hi = max(0, e - w), min(z.size, e + w)
-        window = z_smooth[lo:hi]
-        refined.append(lo + int(np.argmax(window) if rising[e - 1] else np.argmin(window)) + 1)
-    bounds = np.r_[0, np.clip(refined, 1, z.size - 1), z.size]
-    # a local cubic (Savitzky-Golay, SG_WINDOW_S wide) takes the noise down by ~4.6 while keeping a
-    # reversal's rounded shape, which isotonic regression alone would advance by a pooled block
-    window = max(5, 2 * round(SG_WINDOW_S * fs / 2) + 1)
-    z_local = signal.savgol_filter(z, window, 3) if z.size > window else z
-    path = np.empty_like(z)
-    up = bool(rising[0])
-    for lo, hi in itertools.pairwise(bounds):
-        if hi > lo:
-            path[lo:hi] = isotonic_regression(z_local[lo:hi], increasing=up).x
-        up = not up
-    # monotone (Fritsch-Carlson) slopes, so that the simulator's Hermite interpolation between
-    # samples adds no reversals of its own where the path has flat steps
-    t = np.arange(z.size) / fs
-    damper_sos = signal.butter(4, min(DAMPER_HZ, 0.4 * fs), fs=fs, output="sos")
-    v_damper = np.gradient(signal.sosfiltfilt(damper_sos, path), 1.0 / fs)
-    return path, PchipInterpolator(t, path).derivative()(t), v_damper
-
-
-def friction_model(p: seat.SeatParameters, z: np.ndarray, v_path: np.ndarray, v_smooth: np.ndarray,
-                   p_as: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
-    """(load-cell force, friction force) [N] along the path z with velocity v_path, the air spring
-    at the measured pressure, the damper at the smoothed velocity."""
-    out = seat.simulate_prescribed(p, z, fs, p.m, z_dot=v_path)
-    F_ff = out["F_ff"].to_numpy()
-    F = (air_spring_force(p_as, p.A_ef, p.delta_as, p.p0) + damper_force(v_smooth, p.d1, p.d2, p.d3, p.delta_d)
-         + F_ff + buffer_force(z, p.k_d1, p.k_d3, p.k_u1, p.k_u3, p.d_d, p.d_u))
-    return F, F_ff
-
-
-def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
-    """``prior`` carries the earlier stages' values (A_ef, δ_as, h0, d1-d3, δ_d)."""
-    runs = recs.find("friction", STAGE)
+def identify(recs: RecordingSet, start: Prior) -> StageResult:
+    """``start.parameters`` carries the earlier stages' values (A_ef, δ_as, h0, d1-d3, δ_d)."""
+    prior = start.parameters
+    runs = recs.find("friction", NAME)
     if len(runs) < 2:
-        raise IdentificationError(STAGE, "needs both friction runs (two rates); found one")
+        raise IdentificationError(NAME, "needs both friction runs (two rates); found one")
     data = []
     for r in runs:
         fs = r.meta.sample_rate
@@ -129,10 +60,10 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
 
     def residual(pars):
         p = candidate(pars)
-        return np.concatenate([(friction_model(p, z, v, vs, pa, fs)[0] - F) / scale for z, v, vs, pa, F, fs in data])
+        return np.concatenate([(load_cell_force(p, z, v, vs, pa, fs)[0] - F) / scale for z, v, vs, pa, F, fs in data])
 
     result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
-    check_fit(STAGE, result, ["k_ff", "s", "d"], may_be_zero=("d",))
+    check_fit(NAME, result, ["k_ff", "s", "d"], may_be_zero=("d",))
     replicates = _bootstrap(result, runs, data, candidate, scale)
     # bootstrap bias correction: the displacement's noise biases the loop's shape (γ by about one
     # σ); the replicates, analysed as the recording was, show the same bias, which is taken off
@@ -157,7 +88,7 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
 
     fits, windows = [], []
     for (z, v, vs, pa, F, fs), r in zip(data, runs, strict=True):
-        F_model, F_ff = friction_model(p, z, v, vs, pa, fs)
+        F_model, F_ff = load_cell_force(p, z, v, vs, pa, fs)
         reversal = _near_reversals(vs, fs, 0.15)
         fits.append((r, F, F_model, F_ff, z))
         windows.append(nrmse(F_model[reversal], F[reversal]))
@@ -181,18 +112,8 @@ def identify(recs: RecordingSet, prior: seat.SeatParameters) -> StageResult:
              "correlations of the fitted parameters (k_ff, s = β+γ, d = β-γ): "
              + ", ".join(f"{a}-{b} {c:+.3f}" for (a, b), c in corr.items())]
     samples = {name: replicates[:, n] for n, name in enumerate(NAMES)}
-    return StageResult(STAGE, values, errors, lmfit.fit_report(result), goodness, [], correlations=corr,
+    return StageResult(NAME, values, errors, lmfit.fit_report(result), goodness, [], correlations=corr,
                        notes=notes, plot=plot, samples=samples)
-
-
-def white_noise_level(x: np.ndarray) -> float:
-    """r.m.s. of the white noise on a smooth signal, from its second differences (robust: MAD).
-
-    A smooth motion's second difference is nearly zero between its reversals; white noise of
-    r.m.s. σ gives second differences of r.m.s. σ√6.
-    """
-    d2 = np.diff(x, 2)
-    return float(np.median(np.abs(d2 - np.median(d2))) / 0.6745 / np.sqrt(6.0))
 
 
 BOOTSTRAP = 20  # replicates of the parametric bootstrap behind the friction's standard errors
@@ -210,7 +131,7 @@ def _bootstrap(result, runs, data, candidate, scale: float) -> np.ndarray:
     p = candidate(result.params)
     models = []
     for (z, v, vs, pa, F, fs), r in zip(data, runs, strict=True):
-        F_model = friction_model(p, z, v, vs, pa, fs)[0]
+        F_model = load_cell_force(p, z, v, vs, pa, fs)[0]
         sigma_z = white_noise_level(r.data["z"].to_numpy())
         models.append((z, F_model, float(np.std(F - F_model)), sigma_z, pa, fs, cycle_frequency(r, "z")))
     rng = np.random.default_rng(20260)
@@ -223,7 +144,7 @@ def _bootstrap(result, runs, data, candidate, scale: float) -> np.ndarray:
 
         def residual(pars, rep=rep):
             q = candidate(pars)
-            return np.concatenate([(friction_model(q, *d[:3], d[3], d[5])[0] - d[4]) / scale for d in rep])
+            return np.concatenate([(load_cell_force(q, *d[:3], d[3], d[5])[0] - d[4]) / scale for d in rep])
 
         fit = lmfit.minimize(residual, result.params.copy(), method="least_squares", x_scale="jac")
         out.append([fit.params[k].value for k in NAMES])
@@ -241,3 +162,7 @@ def _near_reversals(v: np.ndarray, fs: float, window_s: float) -> np.ndarray:
     for i in idx:
         mask[max(0, i - half):i + 2 * half] = True
     return mask
+
+
+STAGE = Stage(NAME, "eq. 8 (γ term's sign corrected), §3.4, Fig. 5", {"friction": ("F", "z", "p_as")}, NAMES,
+              identify, informative="nrmse_reversals", after=("geometry", "air_spring", "damper"))

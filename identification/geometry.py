@@ -10,16 +10,18 @@ from __future__ import annotations
 import lmfit
 
 from identification.common import RecordingSet, StageResult, check_fit, nrmse
+from identification.stage import Prior, Stage
 
-STAGE = "geometry"
+NAME = "geometry"
 
 
 def _line(z, inverse_ratio, offset):
     return inverse_ratio * z + offset
 
 
-def identify(recs: RecordingSet) -> StageResult:
-    rec = recs.find("geometry", STAGE)[0]
+def identify(recs: RecordingSet, start: Prior) -> StageResult:
+    """δ_as, h0 and δ_d from the slow stroke (``start`` is not needed: this stage comes first)."""
+    rec = recs.find("geometry", NAME)[0]
     z = rec.data["z"].to_numpy()
     model = lmfit.Model(_line)
     out = {}
@@ -28,7 +30,7 @@ def identify(recs: RecordingSet) -> StageResult:
         y = rec.data[channel].to_numpy()
         pars = model.make_params(inverse_ratio=dict(value=0.3, min=0.01, max=10.0), offset=dict(value=0.0))
         fit = model.fit(y, pars, z=z)
-        values, errors = check_fit(STAGE, fit, ["inverse_ratio", "offset"])
+        values, errors = check_fit(NAME, fit, ["inverse_ratio", "offset"])
         k, dk = values["inverse_ratio"], errors["inverse_ratio"]
         out[ratio] = (1.0 / k, dk / k**2)  # δ = 1/k, σ_δ = σ_k / k²
         out[offset] = (values["offset"], errors["offset"])
@@ -47,4 +49,8 @@ def identify(recs: RecordingSet) -> StageResult:
 
     report = "\n\n".join(f"{channel}:\n{fit.fit_report()}" for channel, fit in fits.items())
     goodness = {f"nrmse_{c}": nrmse(f.best_fit, f.data) for c, f in fits.items()}
-    return StageResult(STAGE, values, stderr, report, goodness, [], plot=plot)
+    return StageResult(NAME, values, stderr, report, goodness, [], plot=plot)
+
+
+STAGE = Stage(NAME, "eq. 5 (reduction ratios), §3.4", {"geometry": ("z", "h_as", "s_d")},
+              ("delta_as", "h0", "delta_d"), identify)

@@ -8,15 +8,17 @@ from __future__ import annotations
 import lmfit
 import numpy as np
 
-import seat
 from identification.common import RecordingSet, StageResult, check_fit, correlations, nrmse
+from identification.stage import Prior, Stage
 from seat.forces import throttle_mass_flow
 
-STAGE = "throttle"
+NAME = "throttle"
 
 
-def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
-    rec = recs.find("throttle", STAGE)[0]
+def identify(recs: RecordingSet, start: Prior) -> StageResult:
+    """C and b from the flow test, at the prior's T_w, ρ_norm, T_norm and r_lam."""
+    base = start.parameters
+    rec = recs.find("throttle", NAME)[0]
     p_as, p_add, mdot = (rec.data[c].to_numpy() for c in ("p_as", "p_add", "mdot"))
     flowing = np.abs(p_as - p_add) > 0.02 * p_as  # leave out the last 2 %, where the flow vanishes
 
@@ -31,7 +33,7 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
     fit = model.fit(mdot[flowing], pars, p_as=p_as[flowing], p_add=p_add[flowing], weights=weights)
     weights = 1.0 / np.maximum(np.abs(fit.best_fit), 1e-12)
     fit = model.fit(mdot[flowing], fit.params, p_as=p_as[flowing], p_add=p_add[flowing], weights=weights)
-    values, errors = check_fit(STAGE, fit, ["C", "b"])
+    values, errors = check_fit(NAME, fit, ["C", "b"])
     model_all = law(p_as, p_add, values["C"], values["b"])
 
     def plot(fig):
@@ -44,7 +46,11 @@ def identify(recs: RecordingSet, base: seat.SeatParameters) -> StageResult:
         ax.legend()
 
     subcritical = flowing & (p_add > values["b"] * p_as)
-    return StageResult(STAGE, values, errors, fit.fit_report(),
+    return StageResult(NAME, values, errors, fit.fit_report(),
                        {"nrmse": nrmse(model_all[flowing], mdot[flowing]),
                         "nrmse_subcritical": nrmse(model_all[subcritical], mdot[subcritical])},
                        [], correlations=correlations(fit, ["C", "b"]), plot=plot)
+
+
+STAGE = Stage(NAME, "eqs. 17-20, §4.4, Fig. 9c", {"throttle": ("p_as", "p_add", "mdot")}, ("C", "b"), identify,
+              informative="nrmse_subcritical")

@@ -126,6 +126,16 @@ def _cmd_import_csv(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_stages(args: argparse.Namespace) -> int:
+    from identification.stages import STAGES
+
+    for n, stage in enumerate(STAGES, 1):
+        reads = "; ".join(f"{kind} ({', '.join(ch)})" for kind, ch in stage.reads.items())
+        print(f"{n}. {stage.name}: {', '.join(stage.determines)}  [{stage.paper}]")
+        print(f"   reads {reads}" + (f"; after {', '.join(stage.after)}" if stage.after else ""))
+    return 0
+
+
 def _cmd_identify(args: argparse.Namespace) -> int:
     from identification.common import IdentificationError
     from pipeline.identify import identify
@@ -311,6 +321,9 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--shaker-seconds", type=float, default=None, help="duration of each shaker run")
     rec.add_argument("--overwrite", action="store_true")
     rec.set_defaults(func=_cmd_recordings)
+
+    stg = sub.add_parser("stages", help="the identification stages in order: what each reads and determines")
+    stg.set_defaults(func=_cmd_stages)
 
     ide = sub.add_parser("identify", help="identify the seat's parameters from its recordings")
     ide.add_argument("--recordings", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, made by the "

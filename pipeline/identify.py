@@ -1,13 +1,8 @@
-"""``make identify``: the identification stages in order, and what they write.
+"""``make identify``: the registered identification stages in order, and what they write.
 
-Stage order (each takes what the earlier ones identified):
-
-    geometry    δ_as, h0, δ_d           (slow stroke)
-    air_spring  A_ef, α_as              (slow triangle; compression and hold)
-    damper      d1, d2, d3              (damper alone, two sine runs)
-    friction    k_ff, β, γ              (two small triangles; needs air spring, damper)
-    buffers     k_d1, k_d3, k_u1, k_u3, d_d, d_u   (slow strokes; needs friction)
-    throttle    C, b                    (flow test)
+The stages, their order, what each reads and determines are those registered in
+:mod:`identification.stages` (each takes what the earlier ones identified); ``python -m pipeline
+stages`` lists them.
 
 Output folder (default ``out/identification``): ``parameters.toml`` (a parameter file the other
 stages accept: every value in SI, each identified value with its standard error and stage, each
@@ -29,46 +24,32 @@ from pathlib import Path
 import numpy as np
 
 import seat
-from identification import air_spring, buffers, damper, friction, geometry, throttle
+from identification import stages as registry
 from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
+from identification.stage import Prior, Stage
 from pipeline.outputs import keep_previous, publish, staging
-from seat.parameters import NUMERIC, SeatParameters
-
-NOT_IDENTIFIED = {
-    "A_as": "Appendix A: wall surface of the air spring (only α_as·A_as is identifiable)",
-    "A_add": "Appendix A: wall surface of the reservoir",
-    "alpha_add": "Appendix A: no test of the paper excites the reservoir's heat transfer",
-    "V_add": "Appendix A: the reservoir's volume, from its drawing",
-    "m": "Appendix A: the load, a condition of each test rather than a seat parameter",
-    "m_s": "Appendix A: the suspension mass carried with the load, not separable in these tests",
-    "g": "physical constant (Appendix A)",
-    "p0": "Appendix A: atmospheric pressure",
-    "kappa": "physical constant of air (Appendix A)",
-    "R": "physical constant of air (Appendix A)",
-    "T_w": "Appendix A: wall temperature",
-    "rho_norm": "ISO 6358 standard conditions as Appendix A gives them",
-    "T_norm": "ISO 6358 standard conditions as Appendix A gives them",
-    "r_lam": "model choice, not in the paper (docs/model.md, departure 6)",
-}
+from seat.parameters import NUMERIC, SOURCES, SeatParameters
 
 
-def run_stages(recs: RecordingSet, base: SeatParameters) -> tuple[SeatParameters, list[StageResult]]:
-    """Run every stage in order; the prior parameter set gathers what each identifies."""
+def not_identified(stages: list[Stage]) -> dict[str, str]:
+    """Every parameter no stage determines, with where its value comes from."""
+    determined = set(registry.determined(stages))
+    return {name: SOURCES[name] for name in NUMERIC if name not in determined}
+
+
+def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | None = None
+               ) -> tuple[SeatParameters, list[StageResult]]:
+    """Run ``stages`` (default: the registered ones) in order; the prior gathers what each identifies."""
     prior = base
     results: list[StageResult] = []
     done: dict[str, StageResult] = {}
-    steps = [
-        lambda p: geometry.identify(recs),
-        lambda p: air_spring.identify(recs, p),
-        lambda p: damper.identify(recs),
-        lambda p: friction.identify(recs, p),
-        lambda p: buffers.identify(recs, p, done["friction"].samples),
-        lambda p: throttle.identify(recs, p),
-    ]
-    for step in steps:
+    for stage in registry.STAGES if stages is None else stages:
         used_before = len(recs.used)
         with Timer() as timer:
-            result = step(prior)
+            result = stage.identify(recs, Prior(prior, dict(done)))
+        if result.stage != stage.name or set(result.values) != set(stage.determines):
+            raise RuntimeError(f"stage {stage.name} returned {sorted(result.values)} as stage {result.stage!r}; "
+                               f"it declares {list(stage.determines)}")
         result.seconds = timer.seconds
         result.inputs = recs.used[used_before:]
         try:
@@ -93,7 +74,7 @@ def _version() -> str:
         return line.split("=")[1].strip().strip('"')
 
 
-def parameters_toml(p: SeatParameters, results: list[StageResult]) -> str:
+def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[Stage] | None = None) -> str:
     """The identified parameter file (read back by ``seat.load``)."""
     units = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
     stage_of = {name: r for r in results for name in r.values}
@@ -105,10 +86,10 @@ def parameters_toml(p: SeatParameters, results: list[StageResult]) -> str:
     for name, r in stage_of.items():
         lines.append(f'{name} = {{ value = {r.values[name]!r}, stderr = {r.stderr[name]!r}, stage = "{r.stage}" }}')
     lines += ["", "[not_identified]  # value and where it comes from"]
+    sources = not_identified(registry.STAGES if stages is None else stages)
     for name in NUMERIC:
         if name not in stage_of:
-            source = NOT_IDENTIFIED.get(name, "Appendix A")
-            lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = "{source}" }}')
+            lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = "{sources[name]}" }}')
     lines += ["", "[provenance]", f'package = "seat-rig {_version()}"', "inputs = ["]
     for path in sorted({path for r in results for path in r.inputs}):
         lines.append(f'  {{ file = "{path.name}", sha256 = "{_sha256(path)}" }},')
@@ -174,19 +155,20 @@ def _figures(results: list[StageResult], folder: Path) -> None:
 
 
 def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParameters | None = None,
-             figures: bool = True) -> tuple[SeatParameters, list[StageResult], Path]:
-    """Run every stage on ``recordings_dir`` and write ``out_dir``; returns the set, the stages, the folder."""
+             figures: bool = True, stages: list[Stage] | None = None) -> tuple[SeatParameters, list[StageResult], Path]:
+    """Run ``stages`` (default: every registered stage) on ``recordings_dir`` and write ``out_dir``;
+    returns the set, the stages' results, the folder."""
     recordings_dir, out = Path(recordings_dir), Path(out_dir)
     try:
         recs = RecordingSet(recordings_dir)
-        p, results = run_stages(recs, base or seat.modified())
+        p, results = run_stages(recs, base or seat.modified(), stages)
     except IdentificationError as exc:
         keep_previous(out)
         out.mkdir(parents=True)
         (out / "failed.txt").write_text(f"{exc}\n", encoding="utf-8")
         raise
     tmp = staging(out)
-    (tmp / "parameters.toml").write_text(parameters_toml(p, results), encoding="utf-8")
+    (tmp / "parameters.toml").write_text(parameters_toml(p, results, stages), encoding="utf-8")
     (tmp / "covariance.csv").write_text(covariance_csv(results), encoding="utf-8")
     (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")
     if figures:

@@ -149,6 +149,15 @@ def buffer_force(z, k_d1, k_d3, k_u1, k_u3, d_d, d_u):
 
 
 @vectorize(cache=True, fastmath=_FASTMATH)
+def suspension_force(z, v, F_ff, p_as, A_ef, delta_as, p0, d1, d2, d3, delta_d, k_d1, k_d3, k_u1, k_u3, d_d, d_u):
+    """What the suspension exerts on the suspended mass, F_as + F_d + F_ff + F_b (eq. 2) [N]:
+    eqs. 3, 7, the friction force F_ff (eq. 8's state) and eqs. 9-11. On the characterisation
+    rig it is what the load cell on the held upper part reads."""
+    return (air_spring_force(p_as, A_ef, delta_as, p0) + damper_force(v, d1, d2, d3, delta_d) + F_ff
+            + buffer_force(z, k_d1, k_d3, k_u1, k_u3, d_d, d_u))
+
+
+@vectorize(cache=True, fastmath=_FASTMATH)
 def gravity_force(m, m_s, g):
     """Gravity on the suspended mass, eq. 12: F_g = -(m + m_s) g [N] (eq. 2's F_a)."""
     return -(m + m_s) * g

@@ -32,6 +32,7 @@ from seat.forces import (
     friction_rate,
     gas_temperature,
     reservoir_pressure_rate,
+    suspension_force,
     throttle_mass_flow,
     upstream_temperature,
 )
@@ -91,10 +92,8 @@ def _gas_rates(z, v, F, p_as, p_add, m_as, m_add, P):
 @njit(**_INLINE)
 def _suspension_force(z, v, F, p_as, P):
     """F_as + F_d + F_ff + F_b: what the suspension exerts on the suspended mass [N]."""
-    return (air_spring_force(p_as, P[A_EF], P[DELTA_AS], P[P0])
-            + damper_force(v, P[D1], P[D2], P[D3], P[DELTA_D])
-            + F
-            + buffer_force(z, P[K_D1], P[K_D3], P[K_U1], P[K_U3], P[D_D], P[D_U]))
+    return suspension_force(z, v, F, p_as, P[A_EF], P[DELTA_AS], P[P0], P[D1], P[D2], P[D3], P[DELTA_D],
+                            P[K_D1], P[K_D3], P[K_U1], P[K_U3], P[D_D], P[D_U])
 
 
 @njit(**_INLINE)

@@ -23,8 +23,10 @@ class ParameterError(ValueError):
     """A parameter set that cannot describe a physical seat; the message names the parameter."""
 
 
-def _p(unit: str, text: str) -> Any:
-    return field(metadata={"unit": unit, "text": text})
+def _p(unit: str, text: str, source: str = "Appendix A") -> Any:
+    """A parameter: its SI unit, what it is, and where its value comes from when no stage
+    identifies it (identification's [not_identified] table)."""
+    return field(metadata={"unit": unit, "text": text, "source": source})
 
 
 @dataclass(frozen=True)
@@ -35,7 +37,8 @@ class SeatParameters:
     A_ef: float = _p("m^2", "effective area of the air spring")
     delta_as: float = _p("1", "reduction ratio of the air spring")
     h0: float = _p("m", "initial height of the air spring")
-    A_as: float = _p("m^2", "wall surface of the air spring")
+    A_as: float = _p("m^2", "wall surface of the air spring",
+                     "Appendix A: wall surface of the air spring (only α_as·A_as is identifiable)")
     alpha_as: float = _p("W/(m^2 K)", "heat transfer coefficient of the air spring")
     # shock absorber (eq. 7)
     d1: float = _p("N s/m", "linear damping coefficient")
@@ -54,23 +57,31 @@ class SeatParameters:
     d_d: float = _p("m", "lower limit of travel without bottom-buffer contact")
     d_u: float = _p("m", "upper limit of travel without top-buffer contact")
     # masses and gravity (eqs. 2, 12)
-    m: float = _p("kg", "suspended (load) mass, the default load of a simulation")
-    m_s: float = _p("kg", "mass of the suspension affixed to the suspended mass")
-    g: float = _p("m/s^2", "gravity constant")
+    m: float = _p("kg", "suspended (load) mass, the default load of a simulation",
+                  "Appendix A: the load, a condition of each test rather than a seat parameter")
+    m_s: float = _p("kg", "mass of the suspension affixed to the suspended mass",
+                    "Appendix A: the suspension mass carried with the load, not separable in these tests")
+    g: float = _p("m/s^2", "gravity constant", "physical constant (Appendix A)")
     # gas and ambient
-    p0: float = _p("Pa", "atmospheric pressure")
-    kappa: float = _p("1", "adiabatic coefficient")
-    R: float = _p("J/(kg K)", "gas constant of air")
-    T_w: float = _p("K", "wall temperature of air spring and reservoir")
+    p0: float = _p("Pa", "atmospheric pressure", "Appendix A: atmospheric pressure")
+    kappa: float = _p("1", "adiabatic coefficient", "physical constant of air (Appendix A)")
+    R: float = _p("J/(kg K)", "gas constant of air", "physical constant of air (Appendix A)")
+    T_w: float = _p("K", "wall temperature of air spring and reservoir", "Appendix A: wall temperature")
     # reservoir and throttle (eqs. 13-20), used when ``reservoir`` is true
-    V_add: float = _p("m^3", "volume of the additional air reservoir")
-    A_add: float = _p("m^2", "wall surface of the additional air reservoir")
-    alpha_add: float = _p("W/(m^2 K)", "heat transfer coefficient of the reservoir")
+    V_add: float = _p("m^3", "volume of the additional air reservoir",
+                      "Appendix A: the reservoir's volume, from its drawing")
+    A_add: float = _p("m^2", "wall surface of the additional air reservoir",
+                      "Appendix A: wall surface of the reservoir")
+    alpha_add: float = _p("W/(m^2 K)", "heat transfer coefficient of the reservoir",
+                          "Appendix A: no test of the paper excites the reservoir's heat transfer")
     C: float = _p("m^3/(s Pa)", "critical conductance of the throttle (ISO 6358)")
     b: float = _p("1", "critical pressure ratio of the throttle (ISO 6358)")
-    rho_norm: float = _p("kg/m^3", "density at standard conditions (ISO 6358)")
-    T_norm: float = _p("K", "temperature at standard conditions (ISO 6358)")
-    r_lam: float = _p("1", "pressure ratio above which the throttle flow is laminar (not in the paper)")
+    rho_norm: float = _p("kg/m^3", "density at standard conditions (ISO 6358)",
+                         "ISO 6358 standard conditions as Appendix A gives them")
+    T_norm: float = _p("K", "temperature at standard conditions (ISO 6358)",
+                       "ISO 6358 standard conditions as Appendix A gives them")
+    r_lam: float = _p("1", "pressure ratio above which the throttle flow is laminar (not in the paper)",
+                      "model choice, not in the paper (docs/model.md, departure 6)")
     reservoir: bool = field(default=False, metadata={"unit": "", "text": "reservoir and throttle fitted"})
     name: str = field(default="custom", metadata={"unit": "", "text": "name of the seat"})
 
@@ -98,6 +109,7 @@ class SeatParameters:
 
 NUMERIC = tuple(f.name for f in fields(SeatParameters) if f.name not in ("reservoir", "name"))
 UNITS: dict[str, str] = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
+SOURCES: dict[str, str] = {f.name: f.metadata["source"] for f in fields(SeatParameters) if f.name in NUMERIC}
 
 
 def validate(p: SeatParameters) -> None:

@@ -5,6 +5,8 @@ Shared by the tests and by ``python -m bench.identification_coverage`` (``make c
 
 from __future__ import annotations
 
+from identification import stages
+
 # the criterion: over >= 20 noise seeds, each parameter's ±1.96·stderr interval covers
 # the truth in at least 90 % of the runs
 COVERAGE_MIN = 0.90
@@ -21,7 +23,7 @@ def band(name: str) -> float:
     return BAND.get(name, BAND_DEFAULT)
 
 
-# the windows where each recording is informative, and the NRMSE the model must reach there
-INFORMATIVE = {"buffers": "nrmse_contact", "friction": "nrmse_reversals", "throttle": "nrmse_subcritical",
-               "air_spring": "nrmse_pressure_relaxation_hold", "damper": "nrmse_fast_half"}
+# the windows where each recording is informative (as each registered stage declares it), and the
+# NRMSE the model must reach there
+INFORMATIVE = stages.informative()
 NRMSE_MAX = 0.10

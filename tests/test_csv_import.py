@@ -3,21 +3,20 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import recordings
+from tests.conftest import run_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "docs" / "examples" / "friction_lab_export.csv"
 
 
 def cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "pipeline", "import-csv", *args], cwd=ROOT,
-                          capture_output=True, text=True, check=False)
+    return run_pipeline("import-csv", *args)
 
 
 def test_documented_example_imports(tmp_path):

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
@@ -13,13 +12,15 @@ import pytest
 
 import recordings
 import seat
+from identification import stages
 from pipeline.identify import identify
+from recordings import catalogue
 from recordings.virtual_rig import RigConfig, Truth, plan, record, record_runs
-from tests.bands import INFORMATIVE, NRMSE_MAX, band
+from tests.bands import BAND, INFORMATIVE, NRMSE_MAX, band
+from tests.conftest import run_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
-IDENTIFIED = ["delta_as", "h0", "delta_d", "A_ef", "alpha_as", "d1", "d2", "d3", "k_ff", "beta", "gamma",
-              "k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u", "C", "b"]
+IDENTIFIED = stages.determined()
 LOOSE = {"k_d1": 0.10, "k_u1": 0.10}  # the issue's tolerances: 2 %, the buffers' linear terms 10 %
 
 
@@ -28,12 +29,22 @@ def characterisation(folder: Path, truth: Truth, config: RigConfig) -> Path:
     return record_runs(folder, truth, config)
 
 
+# a second seat: every identified value of Appendix A moved by up to ±20 % (fixed, not random)
+MOVED = {"delta_as": 1.1, "h0": 0.85, "delta_d": 1.15, "A_ef": 0.9, "alpha_as": 1.2, "d1": 1.12, "d2": 0.8,
+         "d3": 0.9, "k_ff": 1.18, "beta": 0.88, "gamma": 1.1, "k_d1": 1.2, "k_d3": 0.85, "k_u1": 0.9,
+         "k_u3": 1.15, "d_d": 1.05, "d_u": 0.97, "C": 0.82, "b": 1.16}
+
+
 def moved_truth() -> seat.SeatParameters:
-    """A second seat: every identified value of Appendix A moved by up to ±20 % (fixed, not random)."""
+    """Appendix A with every parameter a registered stage determines moved by its MOVED factor."""
     p = seat.modified()
-    factors = dict(zip(IDENTIFIED, [1.1, 0.85, 1.15, 0.9, 1.2, 1.12, 0.8, 0.9, 1.18, 0.88, 1.1, 1.2, 0.85,
-                                    0.9, 1.15, 1.05, 0.97, 0.82, 1.16], strict=True))
-    return p.replace(**{k: getattr(p, k) * f for k, f in factors.items()})
+    return p.replace(**{k: getattr(p, k) * MOVED[k] for k in IDENTIFIED})
+
+
+def test_every_determined_parameter_has_a_moved_value_and_the_bands_name_determined_parameters():
+    assert set(MOVED) == set(IDENTIFIED)
+    assert set(BAND) <= set(IDENTIFIED)
+    assert set(INFORMATIVE) <= {s.name for s in stages.STAGES}
 
 
 @pytest.fixture(scope="module")
@@ -93,8 +104,7 @@ def test_realistic_plant_within_the_stated_band_and_fits_the_informative_windows
 
 
 def _cli(folder: Path, out: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "pipeline", "identify", "--recordings", str(folder), "--out",
-                           str(out)], cwd=ROOT, capture_output=True, text=True, check=False)
+    return run_pipeline("identify", "--recordings", folder, "--out", out)
 
 
 def _copy(src: Path, dst: Path) -> Path:
@@ -175,7 +185,7 @@ def test_a_seat_never_seen_through_import_csv(tmp_path):
     rec_dir.mkdir()
     config = RigConfig.ideal()
     for run in plan(config):
-        if run.kind in ("shaker", "damping"):
+        if catalogue.KINDS[run.kind].role != catalogue.CHARACTERISATION:
             continue
         _, data = record(run, Truth.from_modified(truth), config)
         header = ["Zeit [ms]"] + [_LAB[c][0] for c in data.columns]
@@ -183,12 +193,12 @@ def test_a_seat_never_seen_through_import_csv(tmp_path):
                 for t, row in zip(data.index, data.to_dict("records"), strict=True)]
         csv = tmp_path / f"{run.name}.csv"
         csv.write_text("\n".join([";".join(header), *rows]).replace(".", ",") + "\n", encoding="utf-8")
-        args = [sys.executable, "-m", "pipeline", "import-csv", str(csv), "--test", run.kind, "--time",
+        args = ["import-csv", str(csv), "--test", run.kind, "--time",
                 "Zeit [ms]", "--time-unit", "ms", "--decimal", ",", "--run", str(run.run), "--load", str(run.load),
                 "--out", str(rec_dir / f"{run.name}.mcap")]
         for c in data.columns:
             args += ["--column", f"{_LAB[c][0]}={c}:{_LAB[c][1]}"]
-        res = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, check=False)
+        res = run_pipeline(*args)
         assert res.returncode == 0, res.stderr
     p = identify(rec_dir, tmp_path / "out", figures=False)[0]
     for name in IDENTIFIED:

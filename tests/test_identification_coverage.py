@@ -9,6 +9,7 @@ import numpy as np
 import seat
 from identification import damper, geometry, throttle
 from identification.common import RecordingSet
+from identification.stage import Prior
 from recordings.virtual_rig import RigConfig, Truth, record_runs
 from tests.bands import COVERAGE_MIN
 
@@ -23,7 +24,8 @@ def test_standard_errors_are_honest_over_noise_seeds(tmp_path):
     for seed in range(SEEDS):
         recs = RecordingSet(record_runs(tmp_path / f"seed{seed}", Truth.from_modified(truth),
                                         RigConfig.noise_only(seed=seed), ("geometry", "damper", "throttle")))
-        for r in (geometry.identify(recs), damper.identify(recs), throttle.identify(recs, truth)):
+        for stage in (geometry.STAGE, damper.STAGE, throttle.STAGE):
+            r = stage.identify(recs, Prior(truth))
             for name, value in r.values.items():
                 hits.setdefault(name, []).append(abs(value - getattr(truth, name)) <= 1.96 * r.stderr[name])
     coverage = {name: float(np.mean(h)) for name, h in hits.items()}

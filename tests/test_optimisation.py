@@ -3,8 +3,6 @@ objective and the Pareto filter against cases solved by hand; Table 2's arithmet
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
@@ -18,6 +16,7 @@ from optimisation import pareto, surface, sweep
 from optimisation.design import BOUNDS, from_unit, grid, to_unit
 from optimisation.table2 import PAPER, gain
 from recordings import excitation
+from tests.conftest import run_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -119,8 +118,7 @@ def test_table2_gains_as_the_issue_states():
 
 def test_make_optimise_small_writes_every_output(tmp_path):
     out = tmp_path / "opt"
-    done = subprocess.run([sys.executable, "-m", "pipeline", "optimise", "--grid", "3", "--duration", "20", "--serial",
-                           "--out", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    done = run_pipeline("optimise", "--grid", "3", "--duration", "20", "--serial", "--out", out, timeout=600)
     assert done.returncode == 0, done.stderr
     designs = pd.read_csv(out / "designs.csv")
     assert len(designs) == 27 and designs["pareto"].any()
@@ -133,8 +131,7 @@ def test_make_optimise_small_writes_every_output(tmp_path):
     for name in ("report.md", "poly_optimal.csv", "figures/fig9_characteristics.png", "figures/fig11_poly_optimal.png",
                  "figures/fig12_contours.png", "figures/fig13_spectra.png"):
         assert (out / name).stat().st_size > 0, name
-    bad = subprocess.run([sys.executable, "-m", "pipeline", "optimise", "--grid", "2", "--out", str(tmp_path / "x")],
-                         capture_output=True, text=True, cwd=ROOT)
+    bad = run_pipeline("optimise", "--grid", "2", "--out", tmp_path / "x")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--grid" in bad.stderr
 
 

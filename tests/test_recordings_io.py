@@ -16,6 +16,7 @@ from mcap.reader import make_reader
 import recordings
 from recordings import RecordingError, TestMeta
 from recordings import io as rio
+from tests.conftest import run_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 1000.0
@@ -107,8 +108,7 @@ def test_refuses_to_overwrite_and_leaves_no_partial_file(recording, monkeypatch)
 
 
 def _cli_check(*paths: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "pipeline", "check", *map(str, paths)], cwd=ROOT,
-                          capture_output=True, text=True, check=False)
+    return run_pipeline("check", *paths)
 
 
 def _damaged(recording: Path, kind: str) -> Path:

@@ -6,7 +6,6 @@ from __future__ import annotations
 import csv
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +14,7 @@ import pytest
 import seat
 from recordings import excitation
 from recordings.virtual_rig import record_all
+from tests.conftest import run_pipeline
 from validation import calibration, checks
 from validation.metrics import peak_to_peak, seat_factor
 from validation.table1 import COLUMNS, PAPER
@@ -25,7 +25,7 @@ FS = 1000.0
 
 
 def cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "pipeline", *args], capture_output=True, text=True, cwd=ROOT)
+    return run_pipeline(*args)
 
 
 def test_wnp_level_gives_the_papers_71_mm():

@@ -16,6 +16,7 @@ import recordings
 import seat
 from pipeline.rerun_log import write_rrd
 from recordings.virtual_rig import RigConfig, Truth, plan, record
+from tests.conftest import run_pipeline
 from validation.shaker import seat_for, simulation
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -104,12 +105,9 @@ def test_rerun_verifies_the_files(made):
 def test_cli_without_display_writes_and_prints_the_command(made, tmp_path):
     mcap, _ = made["friction_1Hz"]
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    done = subprocess.run([sys.executable, "-m", "pipeline", "view", str(mcap), "--out", str(tmp_path / "rr"),
-                           "--parameters", str(tmp_path / "none.toml")], capture_output=True, text=True,
-                          cwd=ROOT, env=env)
+    done = run_pipeline("view", mcap, "--out", tmp_path / "rr", "--parameters", tmp_path / "none.toml", env=env)
     assert done.returncode == 0, done.stderr
     assert "open them with:" in done.stdout and (tmp_path / "rr" / "friction_1Hz.rrd").exists()
     assert "without their simulation" in done.stderr
-    missing = subprocess.run([sys.executable, "-m", "pipeline", "view", str(tmp_path / "nope.mcap")],
-                             capture_output=True, text=True, cwd=ROOT, env=env)
+    missing = run_pipeline("view", tmp_path / "nope.mcap", env=env)
     assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "nope.mcap" in missing.stderr

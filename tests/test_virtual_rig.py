@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -16,6 +14,7 @@ import seat
 from recordings import catalogue, sensors
 from recordings.check import problems
 from recordings.virtual_rig import MANIFEST, RigConfig, Truth, plan, record, record_all
+from tests.conftest import run_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 TRUTH = Truth.from_modified(seat.modified())
@@ -129,16 +128,13 @@ def test_record_all_writes_a_checked_set_and_keeps_it(tmp_path):
 
 def test_make_recordings_cli_refuses_a_foreign_folder(tmp_path):
     (tmp_path / "lab_run.mcap").write_bytes(b"x")
-    res = subprocess.run([sys.executable, "-m", "pipeline", "recordings", "--out", str(tmp_path)], cwd=ROOT,
-                         capture_output=True, text=True, check=False)
+    res = run_pipeline("recordings", "--out", tmp_path)
     assert res.returncode == 2 and "holds recordings already" in res.stderr
     assert (tmp_path / "lab_run.mcap").read_bytes() == b"x"
 
 
 def test_cli_switches_each_effect_off(tmp_path):
-    args = [sys.executable, "-m", "pipeline", "recordings", "--shaker-seconds", "5", "--no-noise",
-            "--no-shear-inertia", "--out", str(tmp_path)]
-    res = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, check=False)
+    res = run_pipeline("recordings", "--shaker-seconds", "5", "--no-noise", "--no-shear-inertia", "--out", tmp_path)
     assert res.returncode == 0, res.stderr
     rig = recordings.read(tmp_path / "geometry.mcap").attachments["rig.toml"].decode()
     assert "noise = false" in rig and "offsets = true" in rig and "shear_inertia_kg = 0.0" in rig

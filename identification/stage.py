@@ -1,0 +1,39 @@
+"""What an identification stage is: the one protocol every stage follows.
+
+A stage declares its name, the test kinds and channels it reads (required and optional), the
+parameters it determines, the goodness-of-fit entry of its informative window, and its
+``identify(recordings, prior) -> StageResult``. The stage order, the not-identified list, the
+report's sections, the coverage bands' keys and the test seats' truth factors all derive from
+the registered stages (:mod:`identification.stages`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import seat
+from identification.common import RecordingSet, StageResult
+
+
+@dataclass(frozen=True)
+class Prior:
+    """What a stage starts from: the parameter set gathered so far (earlier stages' values in
+    it), and the earlier stages' results by name (e.g. bootstrap replicates to carry over)."""
+
+    parameters: seat.SeatParameters
+    results: Mapping[str, StageResult] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One identification stage."""
+
+    name: str
+    paper: str  # the equations and section it identifies
+    reads: Mapping[str, tuple[str, ...]]  # test kind -> channels it needs
+    determines: tuple[str, ...]  # parameters of SeatParameters it identifies
+    identify: Callable[[RecordingSet, Prior], StageResult]
+    informative: str | None = None  # goodness key of the window where its recordings are informative
+    optional: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # kind -> channels used if present
+    after: tuple[str, ...] = ()  # stages whose values it needs

@@ -1,0 +1,17 @@
+"""What the test files share: the command-line helper."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_pipeline(*args: str | Path, env: Mapping[str, str] | None = None,
+                 timeout: float | None = None) -> subprocess.CompletedProcess[str]:
+    """``python -m pipeline ARGS`` from the checkout, as a user runs it; output captured, never raises."""
+    return subprocess.run([sys.executable, "-m", "pipeline", *map(str, args)], cwd=ROOT, capture_output=True,
+                          text=True, check=False, env=None if env is None else dict(env), timeout=timeout)
