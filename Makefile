@@ -40,9 +40,10 @@ identify: $(STAMP) $(if $(RECORDINGS),,recordings)
 	$(BIN)/python -m pipeline identify --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/identification
 
 # the main job: shaker runs against the identified seat, Table 1 and its checks (identifies first
-# when out/identification is missing or was made from other recordings); exit 1 when a check fails
+# when out/identification is missing or was made from other recordings); exit 1 when a check fails.
+# CAMPAIGN=file.toml names a laboratory's campaign (reference condition, comparison, figures)
 validate: $(STAMP) $(if $(RECORDINGS),,recordings)
-	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation
+	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation $(if $(CAMPAIGN),--campaign $(CAMPAIGN))
 
 # every recording as a Rerun .rrd under out/rerun (the identified seat's simulation overlaid on the
 # shaker runs), opened in the viewer when there is a display; FILES="a.mcap b.mcap" picks recordings

@@ -14,6 +14,7 @@ from pathlib import Path
 import seat
 from recordings import RecordingError
 from seat.parameters import UNITS, dumps
+from validation.uncertainty import SAMPLES
 
 DEFAULT_RECORDINGS = Path("data/recordings")
 
@@ -60,6 +61,13 @@ def _cmd_params_units(args: argparse.Namespace) -> int:
     return 0
 
 
+def _campaign(path: str | None):
+    """The campaign file ``path``, or the paper's."""
+    from recordings import campaign
+
+    return campaign.paper() if path is None else campaign.load(path)
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from recordings import read
     from recordings.check import check
@@ -84,7 +92,10 @@ def _cmd_recordings(args: argparse.Namespace) -> int:
     from recordings.virtual_rig import RigConfig, Truth, record_all
 
     truth = Truth.from_modified(seat.load(args.truth) if args.truth else seat.modified())
-    config = RigConfig.ideal(seed=args.seed) if args.ideal else RigConfig(seed=args.seed)
+    config = RigConfig.for_campaign(_campaign(args.campaign), seed=args.seed)
+    if args.ideal:
+        ideal = RigConfig.ideal()
+        config = replace(config, sensors=ideal.sensors, shear_inertia=ideal.shear_inertia)
     effects = {name: False for name in ("anti_alias", "offsets", "noise", "quantisation")
                if getattr(args, f"no_{name}")}
     config = replace(config, sensors=replace(config.sensors, **effects))
@@ -187,7 +198,7 @@ def _stale(parameters: Path, folder: Path) -> str:
 def _cmd_validate(args: argparse.Namespace) -> int:
     from identification.common import IdentificationError
     from pipeline.identify import identify
-    from pipeline.validate import run, write
+    from pipeline.validate import OUTPUTS, run, write
     from validation.shaker import ValidationError
 
     folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
@@ -204,14 +215,14 @@ def _cmd_validate(args: argparse.Namespace) -> int:
                 print(f"error: {exc}", file=sys.stderr)
                 return 2
     try:
-        v = run(folder, parameters, samples=args.samples)
+        v = run(folder, parameters, samples=args.samples, campaign=_campaign(args.campaign))
         out = write(v, folder, parameters, args.out, figures=not args.no_figures)
     except (ValidationError, IdentificationError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     sys.stdout.write(Path(out / "table1.md").read_text(encoding="utf-8"))
     passed = sum(c.passed is True for c in v.checks)
-    print(f"{out}: table1.csv, table1.md, conditions.csv, checks.txt, report.md, figures/ "
+    print(f"{out}: {', '.join(OUTPUTS)}, figures/ "
           f"({sum(v.seconds.values()):.1f} s); checks: {passed} passed, {len(v.failed)} failed")
     for c in v.checks:
         if c.passed is None:
@@ -319,6 +330,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name in ("anti-alias", "offsets", "noise", "quantisation", "shear-inertia"):
         rec.add_argument(f"--no-{name}", action="store_true", help=f"switch the plant's {name} off")
     rec.add_argument("--shaker-seconds", type=float, default=None, help="duration of each shaker run")
+    rec.add_argument("--campaign", help="campaign file: seats, loads, excitations and runs to record "
+                     "(default: the paper's)")
     rec.add_argument("--overwrite", action="store_true")
     rec.set_defaults(func=_cmd_recordings)
 
@@ -339,7 +352,10 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--identification", type=Path, default=Path("out/identification"),
                      help="identification folder (default out/identification)")
     val.add_argument("--out", type=Path, default=Path("out/validation"))
-    val.add_argument("--samples", type=int, default=40, help="parameter draws for the uncertainty (0: none)")
+    val.add_argument("--samples", type=int, default=SAMPLES,
+                     help=f"parameter draws for the uncertainty (default {SAMPLES}; 0: none)")
+    val.add_argument("--campaign", help="campaign file: the reference condition of Table 1, the comparison of "
+                     "the loads check, the figures (default: the paper's, recordings/data/campaign_paper.toml)")
     val.add_argument("--no-figures", action="store_true")
     val.set_defaults(func=_cmd_validate)
 

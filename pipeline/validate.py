@@ -2,13 +2,16 @@
 
 Steps: read the identified parameter set (and its covariance); compare each shaker recording
 with the identified seat driven by its platform (:mod:`validation.shaker`); group the runs by
-seat, load and excitation; Table 1's rows (conventional, 100 kg); the Table 1 regression of the
-Appendix A seat on the same inputs; the identified parameters' uncertainty carried through to
-Table 1's simulated values; the damping test; exposure; the checks (:mod:`validation.checks`).
+seat, load and excitation; Table 1's rows (the campaign's reference seat and load: the paper's
+conventional seat at 100 kg); the Table 1 regression of the Appendix A seat on the same inputs;
+the identified parameters' uncertainty carried through to Table 1's simulated values; the damping
+test; exposure; the checks (:mod:`validation.checks`).
 
-Output folder (default ``out/validation``), written under a temporary name and renamed:
-``table1.csv``, ``table1.md``, ``conditions.csv`` (every seat, load and excitation),
-``checks.txt``, ``report.md`` and ``figures/``. An earlier result is kept as ``<out>.previous``.
+Output folder (default ``out/validation``), written under a temporary name and renamed: the
+files of :data:`OUTPUTS` (``table1.csv``, ``table1.md``, ``conditions.csv`` with every seat, load
+and excitation, ``checks.txt``, ``report.md``) and ``figures/`` (those of
+:func:`pipeline.validation_figures.figures` for the campaign). An earlier result is kept as
+``<out>.previous``.
 """
 
 from __future__ import annotations
@@ -24,22 +27,27 @@ import recordings
 import seat
 from identification.common import Timer
 from pipeline.outputs import publish, staging
+from pipeline.validation_figures import figures
 from recordings import catalogue
+from recordings.campaign import PAPER, Campaign
 from recordings.excitation import CLASSES
 from validation import checks as vchecks
 from validation.damping import Resonance, damping_test
 from validation.exposure import ACTION_VALUE, LIMIT_VALUE, a8, time_to_reach
 from validation.metrics import peak_to_peak, seat_factor
 from validation.shaker import STAGE, RunComparison, ValidationError, compare, simulate_run
-from validation.table1 import EXCITATIONS, LOAD, SEAT, Condition, conditions, rows, to_csv, to_markdown
+from validation.table1 import EXCITATIONS, Condition, conditions, of_reference, rows, to_csv, to_markdown
 from validation.uncertainty import SAMPLES, Interval, draw, propagate, read_covariance
 from validation.weighting import wk
+
+OUTPUTS = ("table1.csv", "table1.md", "conditions.csv", "checks.txt", "report.md")  # and figures/
 
 
 @dataclass
 class Validation:
     """Everything ``make validate`` found."""
 
+    campaign: Campaign
     parameters: seat.SeatParameters
     runs: list[RunComparison]
     conditions: list[Condition]
@@ -47,6 +55,7 @@ class Validation:
     appendix_a: dict[str, tuple[float, float]]  # excitation -> (SEAT, travel [m]), Appendix A seat
     intervals: dict[str, tuple[Interval, Interval]]  # excitation -> (SEAT, travel [m]) over parameter draws
     refused_draws: int
+    samples: int  # parameter draws behind the intervals
     resonances: list[Resonance]
     checks: list[vchecks.Check]
     seconds: dict[str, float] = field(default_factory=dict)
@@ -73,24 +82,25 @@ def _recordings(folder: Path) -> tuple[list[Path], list[Path]]:
     return shaker, damping
 
 
-def _appendix_a(conds: list[Condition]) -> dict[str, tuple[float, float]]:
+def _appendix_a(conds: list[Condition], campaign: Campaign) -> dict[str, tuple[float, float]]:
     """The Appendix A conventional seat on Table 1's recorded inputs: mean SEAT and travel."""
     p = seat.conventional()
     out = {}
     for c in conds:
-        if c.seat == SEAT and c.load == LOAD and c.excitation in EXCITATIONS:
+        if of_reference(c, campaign.reference):
             s, d = [], []
             for r in c.runs:
                 a_p, fs = r.signals["a_platform"], r.meta.sample_rate
-                a_sim, z_sim = simulate_run(p, a_p, fs, LOAD)
+                a_sim, z_sim = simulate_run(p, a_p, fs, campaign.reference.load)
                 s.append(seat_factor(a_p, a_sim, fs))
                 d.append(peak_to_peak(z_sim))
             out[c.excitation] = (float(np.mean(s)), float(np.mean(d)))
     return out
 
 
-def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES) -> Validation:
-    """Validate the parameter file ``parameters`` on the shaker recordings of ``recordings_dir``."""
+def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign: Campaign = PAPER) -> Validation:
+    """Validate the parameter file ``parameters`` on the shaker recordings of ``recordings_dir``;
+    Table 1, the checks and the figures are those of ``campaign`` (default: the paper's)."""
     seconds = {}
     if not parameters.exists():
         raise ValidationError(STAGE, f"{parameters}: no identified parameter set (make identify)")
@@ -99,10 +109,11 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES) -> Valid
     with Timer() as t:
         runs = [compare(path, p) for path in shaker]
     seconds["shaker runs"] = t.seconds
-    conds = conditions(runs)
-    table = rows(conds)
+    ref = campaign.reference
+    conds = conditions(runs, ref)
+    table = rows(conds, ref)
     with Timer() as t:
-        appendix = _appendix_a(conds)
+        appendix = _appendix_a(conds, campaign)
     seconds["Table 1 regression"] = t.seconds
     intervals, refused = {}, 0
     covariance = parameters.with_name("covariance.csv")
@@ -111,18 +122,19 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES) -> Valid
             names, cov = read_covariance(covariance)
             draws, refused = draw(p, names, cov, samples)
             for c in conds:
-                if c.seat == SEAT and c.load == LOAD and c.excitation in EXCITATIONS:
+                if of_reference(c, ref):
                     intervals[c.excitation] = propagate(draws, c)
     seconds["uncertainty"] = t.seconds
     with Timer() as t:
         resonances = [damping_test(path, p) for path in damping]
     seconds["damping test"] = t.seconds
     found = (vchecks.table1_regression(appendix) + vchecks.model_against_measurement(conds)
-             + vchecks.iso_10326(conds) + vchecks.loads(conds))
+             + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison))
     if not table:
-        found.append(vchecks.Check("Table 1", False, f"no shaker runs of the {SEAT} seat at {LOAD:g} kg "
+        found.append(vchecks.Check("Table 1", False, f"no shaker runs of the {ref.seat} seat at {ref.load:g} kg "
                                    f"with {', '.join(EXCITATIONS)}"))
-    return Validation(p, runs, conds, table, appendix, intervals, refused, resonances, found, seconds)
+    return Validation(campaign, p, runs, conds, table, appendix, intervals, refused, samples, resonances, found,
+                      seconds)
 
 
 # --- what it writes ----------------------------------------------------------------------------
@@ -165,9 +177,10 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
            "static equilibrium. SEAT = a_wS/a_wP (Wk, ISO 2631-1, applied as its exact response on the "
            "FFT); travel is the peak-to-peak relative displacement; values are means over the runs "
            "(ISO 10326-1). Spectra: Welch, Hann, 16 s segments (Δf = 0.0625 Hz), 50 % overlap.", "",
-           "## Table 1 (conventional seat, 100 kg)", "", to_markdown(v.table)]
+           f"## Table 1 ({v.campaign.reference.seat} seat, {v.campaign.reference.load:g} kg)", "",
+           to_markdown(v.table)]
     if v.intervals:
-        out += [f"Uncertainty of the simulated values: {SAMPLES} parameter sets drawn from the identification's "
+        out += [f"Uncertainty of the simulated values: {v.samples} parameter sets drawn from the identification's "
                 f"covariance ({v.refused_draws} unphysical draws refused), each simulated on the same inputs; "
                 "mean and 95 % interval:", "", "| excitation | SEAT sim | 95 % interval | travel sim [mm] | "
                 "95 % interval [mm] |", "|---|---|---|---|---|"]
@@ -177,7 +190,7 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
         out.append("")
     out += ["Spreads over the runs (largest deviation of a run from the mean):", ""]
     for c in v.conditions:
-        if c.seat == SEAT and c.load == LOAD:
+        if (c.seat, c.load) == (v.campaign.reference.seat, v.campaign.reference.load):
             out.append(f"- {c.excitation}: SEAT measured {c.mean('seat', 'measured').spread:.1%}, simulated "
                        f"{c.mean('seat', 'simulated').spread:.1%}; travel measured "
                        f"{c.mean('travel', 'measured').spread:.1%}, simulated "
@@ -216,20 +229,20 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
                 "|H1| measured | f simulated [Hz] | |H1| simulated |", "|---|---|---|---|---|---|---|"]
         out += [f"| {r.path.name} | {r.seat} | {r.load:g} | {r.f_measured:.3f} | {r.H_measured:.3f} | "
                 f"{r.f_simulated:.3f} | {r.H_simulated:.3f} |" for r in v.resonances]
-    out += ["", "## Figures", "", "![Fig. 7](figures/fig7_conventional_100kg.png)", "",
-            "![time series](figures/time_series_conventional_100kg.png)", "",
-            "![Fig. 15](figures/fig15_50kg.png)", "", "![Fig. 16](figures/fig16_120kg.png)", ""]
+    out += ["", "## Figures", ""]
+    for name, caption, _draw in figures(v.campaign):
+        out += [f"![{caption}](figures/{name})", ""]
     return "\n".join(out)
 
 
 def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figures: bool = True) -> Path:
     """Write the validation's files to ``out`` (via ``<out>.partial``; an earlier one kept as ``.previous``)."""
     tmp = staging(out)
-    (tmp / "table1.csv").write_text(to_csv(v.table), encoding="utf-8")
-    (tmp / "table1.md").write_text(to_markdown(v.table), encoding="utf-8")
-    (tmp / "conditions.csv").write_text(conditions_csv(v), encoding="utf-8")
-    (tmp / "checks.txt").write_text("\n".join(c.line() for c in v.checks) + "\n", encoding="utf-8")
-    (tmp / "report.md").write_text(report_md(v, recordings_dir, parameters), encoding="utf-8")
+    texts = {"table1.csv": to_csv(v.table), "table1.md": to_markdown(v.table), "conditions.csv": conditions_csv(v),
+             "checks.txt": "\n".join(c.line() for c in v.checks) + "\n",
+             "report.md": report_md(v, recordings_dir, parameters)}
+    for name in OUTPUTS:
+        (tmp / name).write_text(texts[name], encoding="utf-8")
     if figures:
         from pipeline.validation_figures import draw_all
 

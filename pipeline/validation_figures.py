@@ -1,13 +1,17 @@
-"""Figures of ``make validate``: the paper's Fig. 7 (conventional, 100 kg, measured against
-simulated), time-series excerpts, and Figs. 15-16 (conventional against modified at 50 and 120 kg)."""
+"""Figures of ``make validate``, drawn for the campaign's conditions: the paper's Fig. 7 (the
+reference seat and load, measured against simulated), time-series excerpts, and Figs. 15-16 (the
+comparison's seats at each of its loads). :func:`figures` lists them, for the report and for
+:func:`draw_all`."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from validation.table1 import EXCITATIONS, Condition
+from recordings.campaign import Campaign, Comparison, Reference
+from validation.table1 import Condition
 
 F_RANGE = (0.5, 20.0)  # Hz, drawn
 EXCERPT_S = (60.0, 70.0)  # s, the time-series window
@@ -35,11 +39,11 @@ def _mean_spectra(c: Condition, which: str):
             np.mean([x.transmissibility.coherence for x in q], axis=0))
 
 
-def fig7(conds: list[Condition], path: Path) -> None:
+def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, ...], path: Path) -> None:
     plt = _plt()
-    fig, axes = plt.subplots(len(EXCITATIONS), 2, figsize=(12, 10), squeeze=False)
-    for row, exc in zip(axes, EXCITATIONS, strict=True):
-        c = _find(conds, "conventional", 100.0, exc)
+    fig, axes = plt.subplots(len(excitations), 2, figsize=(12, 10), squeeze=False)
+    for row, exc in zip(axes, excitations, strict=True):
+        c = _find(conds, reference.seat, reference.load, exc)
         if c is None:
             row[0].set_title(f"{exc}: no runs")
             continue
@@ -62,17 +66,17 @@ def fig7(conds: list[Condition], path: Path) -> None:
         row[1].legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
-    fig.suptitle("Fig. 7: conventional seat, 100 kg, measured against simulated")
+    fig.suptitle(f"Fig. 7: {reference.seat} seat, {reference.load:g} kg, measured against simulated")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
-def time_series(conds: list[Condition], path: Path) -> None:
+def time_series(conds: list[Condition], reference: Reference, excitations: tuple[str, ...], path: Path) -> None:
     plt = _plt()
-    fig, axes = plt.subplots(len(EXCITATIONS), 2, figsize=(12, 9), squeeze=False)
-    for row, exc in zip(axes, EXCITATIONS, strict=True):
-        c = _find(conds, "conventional", 100.0, exc)
+    fig, axes = plt.subplots(len(excitations), 2, figsize=(12, 9), squeeze=False)
+    for row, exc in zip(axes, excitations, strict=True):
+        c = _find(conds, reference.seat, reference.load, exc)
         if c is None:
             continue
         r = c.runs[0]
@@ -95,17 +99,18 @@ def time_series(conds: list[Condition], path: Path) -> None:
     plt.close(fig)
 
 
-def loads_figure(conds: list[Condition], load: float, path: Path, title: str) -> None:
+def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tuple[str, ...], load: float,
+                 path: Path, title: str) -> None:
     plt = _plt()
-    fig, axes = plt.subplots(len(EXCITATIONS), 2, figsize=(12, 10), squeeze=False)
-    for row, exc in zip(axes, EXCITATIONS, strict=True):
-        for seat_name, style in (("conventional", "-"), ("modified", "--")):
+    fig, axes = plt.subplots(len(excitations), 2, figsize=(12, 10), squeeze=False)
+    for row, exc in zip(axes, excitations, strict=True):
+        for seat_name, style in ((comparison.baseline, "-"), (comparison.candidate, "--")):
             c = _find(conds, seat_name, load, exc)
             if c is None:
                 continue
             f, g_p, g_s, ha, _, _ = _mean_spectra(c, "measured")
             m = (f >= F_RANGE[0]) & (f <= F_RANGE[1])
-            if seat_name == "conventional":
+            if seat_name == comparison.baseline:
                 row[0].semilogy(f[m], g_p[m], "k:", lw=0.8, label="platform")
             row[0].semilogy(f[m], g_s[m], style, lw=0.9, label=seat_name)
             row[1].plot(f[m], ha[m], style, lw=0.9, label=seat_name)
@@ -113,7 +118,7 @@ def loads_figure(conds: list[Condition], load: float, path: Path, title: str) ->
         row[0].set_title(f"{exc}: measured acceleration PSDs")
         row[1].set_yscale("log")
         row[1].set_ylabel("Ha [-]")
-        row[1].axvline(4.0, color="0.7", lw=0.7)
+        row[1].axvline(comparison.band[1], color="0.7", lw=0.7)
         row[1].set_title(f"{exc}: measured transmissibility")
         for ax in row:
             ax.legend(fontsize=8)
@@ -125,9 +130,27 @@ def loads_figure(conds: list[Condition], load: float, path: Path, title: str) ->
     plt.close(fig)
 
 
+def figures(campaign: Campaign) -> list[tuple[str, str, Callable[[list[Condition], Path], None]]]:
+    """(file name, caption, drawing) of every figure ``make validate`` draws for ``campaign``."""
+    ref, exc = campaign.reference, campaign.excitations
+    tag = f"{ref.seat}_{ref.load:g}kg"
+    out: list[tuple[str, str, Callable[[list[Condition], Path], None]]] = [
+        (f"fig7_{tag}.png", "Fig. 7", lambda conds, path: fig7(conds, ref, exc, path)),
+        (f"time_series_{tag}.png", "time series", lambda conds, path: time_series(conds, ref, exc, path))]
+    cmp = campaign.comparison
+    if cmp is not None:
+        for k, load in enumerate(cmp.loads):
+            title = f"Fig. {15 + k}: {cmp.baseline} against {cmp.candidate}, {load:g} kg"
+
+            def draw(conds, path, load=load, title=title):
+                loads_figure(conds, cmp, exc, load, path, title)
+
+            out.append((f"fig{15 + k}_{load:g}kg.png", f"Fig. {15 + k}", draw))
+    return out
+
+
 def draw_all(v, folder: Path) -> None:
+    """Every figure of :func:`figures` for the validation ``v`` into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
-    fig7(v.conditions, folder / "fig7_conventional_100kg.png")
-    time_series(v.conditions, folder / "time_series_conventional_100kg.png")
-    loads_figure(v.conditions, 50.0, folder / "fig15_50kg.png", "Fig. 15: conventional against modified, 50 kg")
-    loads_figure(v.conditions, 120.0, folder / "fig16_120kg.png", "Fig. 16: conventional against modified, 120 kg")
+    for name, _caption, draw in figures(v.campaign):
+        draw(v.conditions, folder / name)

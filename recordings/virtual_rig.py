@@ -24,6 +24,7 @@ import pandas as pd
 
 import seat
 from recordings import catalogue, excitation, sensors
+from recordings.campaign import PAPER, Campaign
 from recordings.format import FORMAT_VERSION, RecordingError, TestMeta
 from recordings.io import write
 from seat.forces import damper_force, throttle_mass_flow
@@ -40,13 +41,21 @@ class RigConfig:
     sensors: sensors.SensorEffects = field(default_factory=sensors.SensorEffects)
     shear_inertia: float = 4.0  # kg moving with z; 0 switches the effect off
     oversample: int = 4  # plant rate / sample rate
-    shaker_duration: float = 180.0  # s
-    shaker_fs: float = 1000.0  # Hz
-    runs_per_condition: int = 3
-    seats: tuple[str, ...] = ("conventional", "modified")
-    loads: tuple[float, ...] = (100.0, 50.0, 120.0)  # kg; characterisation at the first
-    excitations: tuple[str, ...] = ("WNP", "EM3", "EM6")
+    # the campaign played (default: the paper's, recordings/data/campaign_paper.toml; for_campaign)
+    shaker_duration: float = PAPER.shaker_duration  # s
+    shaker_fs: float = PAPER.shaker_fs  # Hz
+    runs_per_condition: int = PAPER.runs_per_condition
+    seats: tuple[str, ...] = PAPER.seats
+    loads: tuple[float, ...] = PAPER.loads  # kg; characterisation at the first
+    excitations: tuple[str, ...] = PAPER.excitations
     buffer_force_limit: float = 2000.0  # N, the deeper buffer stroke's end points
+
+    @classmethod
+    def for_campaign(cls, campaign: Campaign, **changes) -> RigConfig:
+        """The rig playing ``campaign``'s seats, loads, excitations and runs."""
+        return replace(cls(), shaker_duration=campaign.shaker_duration, shaker_fs=campaign.shaker_fs,
+                       runs_per_condition=campaign.runs_per_condition, seats=campaign.seats, loads=campaign.loads,
+                       excitations=campaign.excitations, **changes)
 
     @classmethod
     def ideal(cls, **changes) -> RigConfig:

@@ -12,8 +12,10 @@ import numpy as np
 import pytest
 
 import seat
-from recordings import excitation
-from recordings.virtual_rig import record_all
+from pipeline.validate import OUTPUTS, run, write
+from pipeline.validation_figures import figures
+from recordings import campaign, excitation
+from recordings.virtual_rig import RigConfig, Truth, plan, record_all, record_runs
 from tests.conftest import run_pipeline
 from validation import calibration, checks
 from validation.metrics import peak_to_peak, seat_factor
@@ -67,10 +69,13 @@ def test_validate_succeeds_and_writes_every_output(validated):
     assert done.returncode == 0, done.stderr
     assert "identifying first" in done.stderr
     val = root / "val"
-    for name in ("table1.csv", "table1.md", "conditions.csv", "checks.txt", "report.md",
-                 "figures/fig7_conventional_100kg.png", "figures/fig15_50kg.png", "figures/fig16_120kg.png",
-                 "figures/time_series_conventional_100kg.png"):
+    drawn = [name for name, _, _ in figures(campaign.PAPER)]
+    # the paper's campaign: Fig. 7 and the excerpts at its reference condition, Figs. 15-16 at 50 and 120 kg
+    assert drawn == ["fig7_conventional_100kg.png", "time_series_conventional_100kg.png", "fig15_50kg.png",
+                     "fig16_120kg.png"]
+    for name in [*OUTPUTS, *(f"figures/{f}" for f in drawn)]:
         assert (val / name).stat().st_size > 0, name
+    assert f"{val}: {', '.join(OUTPUTS)}, figures/" in done.stdout
     with open(val / "table1.csv", newline="") as fh:
         table = list(csv.DictReader(fh))
     assert tuple(table[0]) == COLUMNS
@@ -145,3 +150,68 @@ def test_bad_inputs_are_one_line_and_exit_2(validated, tmp_path):
               "--out", str(tmp_path / "v3"))
     assert cut.returncode == 2 and cut.stderr.count("\n") == 1 and "shaker_conventional_100kg_EM6_run1" in cut.stderr
     assert not (tmp_path / "v3").exists()
+
+
+LAB_CAMPAIGN = """
+[campaign]
+name = "lab"
+seats = ["conventional", "modified"]
+loads_kg = [80.0]
+excitations = ["EM3"]
+runs_per_condition = 3
+shaker_duration_s = 30.0
+shaker_fs_hz = 500.0
+
+[reference]
+seat = "modified"
+load_kg = 80.0
+
+[comparison]
+baseline = "conventional"
+candidate = "modified"
+loads_kg = [80.0]
+excitations = ["EM3"]
+band_hz = [0.5, 3.0]
+"""
+
+
+def test_a_campaign_with_other_loads_needs_no_code(tmp_path):
+    """A lab's campaign (one load of 80 kg, EM3 only, 500 Hz, its own comparison band) from its file:
+    the rig plays it, and Table 1, the loads check and the figures follow it."""
+    (tmp_path / "lab.toml").write_text(LAB_CAMPAIGN)
+    lab = campaign.load(tmp_path / "lab.toml")
+    config = RigConfig.for_campaign(lab, seed=4)
+    shaker = [r for r in plan(config) if r.kind == "shaker"]
+    assert {(r.seat, r.load, r.excitation, r.fs) for r in shaker} == {("conventional", 80.0, "EM3", 500.0),
+                                                                        ("modified", 80.0, "EM3", 500.0)}
+    assert len(shaker) == 6
+    rec = record_runs(tmp_path / "rec", Truth.from_modified(seat.modified()), config, ("shaker",))
+    seat.save(seat.modified(), tmp_path / "p.toml")
+    v = run(rec, tmp_path / "p.toml", samples=0, campaign=lab)
+    assert [r["excitation"] for r in v.table] == ["EM3"]  # Table 1 at the lab's reference: modified, 80 kg
+    loads = [c for c in v.checks if c.name.startswith("loads, ")]
+    assert [c.name for c in loads] == ["loads, EM3 80 kg: modified transmits less below 3 Hz"]
+    assert "0.5-3 Hz" in loads[0].detail
+    out = write(v, rec, tmp_path / "p.toml", tmp_path / "val")
+    for name in ("fig7_modified_80kg.png", "time_series_modified_80kg.png", "fig15_80kg.png"):
+        assert (out / "figures" / name).stat().st_size > 0, name
+    report = (out / "report.md").read_text()
+    assert "## Table 1 (modified seat, 80 kg)" in report and "figures/fig15_80kg.png" in report
+    assert "50 kg" not in report and "120 kg" not in report
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("[campaign]\nname = 'x'", "runs_per_condition must be a whole number"),
+    (LAB_CAMPAIGN.replace("loads_kg = [80.0]", "loads_kg = []", 1), "loads_kg must be a non-empty list"),
+    (LAB_CAMPAIGN.replace("band_hz = [0.5, 3.0]", "band_hz = [3.0, 0.5]"), "band_hz must be [low, high]"),
+    (LAB_CAMPAIGN.replace("load_kg = 80.0", "load_kg = -1"), "[reference]: load_kg must be a positive number"),
+    (LAB_CAMPAIGN + "[extra]\n", "unknown section [extra]"),
+    ("[campaign", "not valid TOML"),
+])
+def test_a_bad_campaign_file_is_one_line_naming_the_entry(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    done = cli("validate", "--recordings", str(tmp_path), "--parameters", str(tmp_path / "none.toml"),
+               "--campaign", str(path), "--out", str(tmp_path / "v"))
+    assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+    assert message in done.stderr and "bad.toml" in done.stderr

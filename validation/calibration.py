@@ -20,13 +20,14 @@ from scipy.optimize import brentq
 
 import seat
 from recordings import excitation
+from recordings.campaign import PAPER as PAPER_CAMPAIGN
 from validation.metrics import peak_to_peak
 
 PAPER_WNP_TRAVEL = 0.071  # m, Table 1, simulated, conventional seat
 CALIBRATION_SEEDS = tuple(range(10))
 CALIBRATION_S = 180.0  # s, the rig's shaker-run duration
 CALIBRATION_FS = 1000.0  # Hz
-LOAD = 100.0  # kg, Table 1's load
+LOAD = PAPER_CAMPAIGN.reference.load  # kg, Table 1's load
 
 
 def mean_travel(rms: float, p: seat.SeatParameters | None = None, seeds: tuple[int, ...] = CALIBRATION_SEEDS,

@@ -9,7 +9,7 @@
 - The identified model against the measurement, per condition.
 - ISO 10326-1: each run's a_w within ±5 % of the runs' mean; each input within its class.
 - The loads (§5.3): the modified seat transmits less than the conventional below 4 Hz at 50 and
-  120 kg, the more so at 120 kg.
+  120 kg, the more so at 120 kg (the campaign's [comparison]: seats, loads, excitations, band).
 """
 
 from __future__ import annotations
@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from recordings.campaign import PAPER as PAPER_CAMPAIGN
+from recordings.campaign import Comparison
 from validation.metrics import band_transmissibility
 from validation.table1 import LOAD, PAPER, Condition
 
@@ -28,9 +30,6 @@ WNP_TRAVEL_TOLERANCE = 0.10  # the calibrated WNP level on the rig's own realisa
 # rig the 4 kg shear inertia the model omits lowers the measured SEAT by 3-7 % (bench.shear_inertia)
 MODEL_SEAT_TOLERANCE = 0.08
 MODEL_TRAVEL_TOLERANCE = 0.15  # identified model against measured travel (the paper's model: 9 %)
-LOADS_BAND = (0.5, 4.0)  # Hz, "improved up to a frequency of about 4 Hz"
-LOADS_EXCITATIONS = ("WNP", "EM3")  # where the paper shows the effect
-LOADS = (50.0, 120.0)
 
 
 @dataclass(frozen=True)
@@ -109,31 +108,36 @@ def iso_10326(conds: list[Condition]) -> list[Check]:
     return out
 
 
-def band_ratio(c: Condition) -> float:
-    """Measured seat/platform r.m.s. ratio in :data:`LOADS_BAND`, mean over the runs."""
+def band_ratio(c: Condition, band: tuple[float, float]) -> float:
+    """Measured seat/platform r.m.s. ratio in ``band`` [Hz], mean over the runs."""
     return float(np.mean([band_transmissibility(r.signals["a_platform"], r.signals["a_seat"],
-                                                r.meta.sample_rate, LOADS_BAND) for r in c.runs]))
+                                                r.meta.sample_rate, band) for r in c.runs]))
 
 
-def loads(conds: list[Condition]) -> list[Check]:
-    """§5.3: modified below conventional in LOADS_BAND at both loads, with the larger gain at 120 kg."""
+def loads(conds: list[Condition], comparison: Comparison | None = PAPER_CAMPAIGN.comparison) -> list[Check]:
+    """§5.3: the candidate (modified) below the baseline (conventional) in the comparison's band at
+    each of its loads, with the larger gain at the last load."""
+    if comparison is None:
+        return []
     by = {(c.seat, c.load, c.excitation): c for c in conds}
+    base, cand, band, loads_kg = comparison.baseline, comparison.candidate, comparison.band, comparison.loads
     out = []
-    for exc in LOADS_EXCITATIONS:
+    for exc in comparison.excitations:
         gains = {}
-        for m in LOADS:
-            conv, mod = by.get(("conventional", m, exc)), by.get(("modified", m, exc))
+        for m in loads_kg:
+            conv, mod = by.get((base, m, exc)), by.get((cand, m, exc))
             if conv is None or mod is None:
                 out.append(Check(f"loads, {exc} {m:g} kg", False, "needs shaker runs of both seats at this load"))
                 continue
-            t_c, t_m = band_ratio(conv), band_ratio(mod)
+            t_c, t_m = band_ratio(conv, band), band_ratio(mod, band)
             gains[m] = 1 - t_m / t_c
-            out.append(Check(f"loads, {exc} {m:g} kg: modified transmits less below {LOADS_BAND[1]:g} Hz",
-                             t_m < t_c, f"{LOADS_BAND[0]:g}-{LOADS_BAND[1]:g} Hz r.m.s. ratio {t_m:.3f} modified, "
-                             f"{t_c:.3f} conventional (gain {gains[m]:.1%})"))
-        if len(gains) == 2:
-            out.append(Check(f"loads, {exc}: the larger gain at {LOADS[1]:g} kg", gains[LOADS[1]] > gains[LOADS[0]],
-                             f"{gains[LOADS[1]]:.1%} at {LOADS[1]:g} kg, {gains[LOADS[0]]:.1%} at {LOADS[0]:g} kg"))
+            out.append(Check(f"loads, {exc} {m:g} kg: {cand} transmits less below {band[1]:g} Hz",
+                             t_m < t_c, f"{band[0]:g}-{band[1]:g} Hz r.m.s. ratio {t_m:.3f} {cand}, "
+                             f"{t_c:.3f} {base} (gain {gains[m]:.1%})"))
+        if len(gains) == len(loads_kg) > 1:
+            first, last = loads_kg[0], loads_kg[-1]
+            out.append(Check(f"loads, {exc}: the larger gain at {last:g} kg", gains[last] > gains[first],
+                             f"{gains[last]:.1%} at {last:g} kg, {gains[first]:.1%} at {first:g} kg"))
     return out
 
 

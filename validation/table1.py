@@ -10,11 +10,13 @@ import csv
 import io
 from dataclasses import dataclass
 
+from recordings.campaign import PAPER as PAPER_CAMPAIGN
+from recordings.campaign import Reference
 from validation.metrics import RunMean, run_mean
 from validation.shaker import RunComparison
 
-EXCITATIONS = ("WNP", "EM3", "EM6")
-SEAT, LOAD = "conventional", 100.0
+EXCITATIONS = ("WNP", "EM3", "EM6")  # Table 1's rows
+SEAT, LOAD = PAPER_CAMPAIGN.reference.seat, PAPER_CAMPAIGN.reference.load  # Table 1's condition
 
 # excitation: (SEAT simulated, travel simulated [mm], SEAT measured, travel measured [mm])
 PAPER = {"WNP": (0.484, 71.0, 0.500, 68.0), "EM3": (0.766, 84.0, 0.789, 83.0), "EM6": (0.389, 10.0, 0.388, 11.0)}
@@ -38,21 +40,28 @@ class Condition:
         return run_mean([getattr(getattr(r, which), what) for r in self.runs])
 
 
-def conditions(runs: list[RunComparison]) -> list[Condition]:
-    """The runs grouped by seat, load and excitation (ordered: seat, load, the paper's excitations first)."""
+def conditions(runs: list[RunComparison], reference: Reference = PAPER_CAMPAIGN.reference) -> list[Condition]:
+    """The runs grouped by seat, load and excitation (ordered: seat, the reference load first, load,
+    the paper's excitations first)."""
     groups: dict[tuple[str, float, str], list[RunComparison]] = {}
     for r in sorted(runs, key=lambda r: r.meta.run):
         groups.setdefault((r.meta.seat, r.meta.load_mass, r.meta.excitation), []).append(r)
     order = {e: k for k, e in enumerate(EXCITATIONS)}
-    keys = sorted(groups, key=lambda k: (k[0], k[1] != LOAD, k[1], order.get(k[2], 99), k[2]))
+    keys = sorted(groups, key=lambda k: (k[0], k[1] != reference.load, k[1], order.get(k[2], 99), k[2]))
     return [Condition(*k, tuple(groups[k])) for k in keys]
 
 
-def rows(conds: list[Condition]) -> list[dict[str, float | str]]:
-    """Table 1's rows: the conventional seat at 100 kg, one per excitation the recordings hold."""
+def of_reference(c: Condition, reference: Reference) -> bool:
+    """Whether ``c`` is a condition of Table 1: the reference seat and load, an excitation of the paper's."""
+    return c.seat == reference.seat and c.load == reference.load and c.excitation in PAPER
+
+
+def rows(conds: list[Condition], reference: Reference = PAPER_CAMPAIGN.reference) -> list[dict[str, float | str]]:
+    """Table 1's rows: the reference seat and load (the paper's: conventional, 100 kg), one per
+    excitation of the paper's the recordings hold."""
     out = []
     for c in conds:
-        if c.seat != SEAT or c.load != LOAD or c.excitation not in PAPER:
+        if not of_reference(c, reference):
             continue
         s_sim, s_meas = c.mean("seat", "simulated").mean, c.mean("seat", "measured").mean
         d_sim, d_meas = c.mean("travel", "simulated").mean * 1e3, c.mean("travel", "measured").mean * 1e3

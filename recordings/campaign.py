@@ -1,0 +1,125 @@
+"""A test campaign: the seats, loads, excitations and runs a rig records, and which conditions the
+validation's tables, checks and figures are drawn for.
+
+The paper's campaign ships as ``recordings/data/campaign_paper.toml``; a laboratory's is a file of
+the same form. The virtual rig plays it (:class:`recordings.virtual_rig.RigConfig`), and Table 1,
+its regression, the WNP calibration, the loads check and the figures read it, so a campaign with
+other loads or seats needs no code.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from recordings.format import RecordingError
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The condition of Table 1 and its regression: one seat at one load [kg]."""
+
+    seat: str
+    load: float
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Two seats compared at loads [kg] under excitations, in a frequency band [Hz] (§5.3)."""
+
+    baseline: str
+    candidate: str
+    loads: tuple[float, ...]
+    excitations: tuple[str, ...]
+    band: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """What a rig records and what validation reports of it."""
+
+    name: str
+    seats: tuple[str, ...]
+    loads: tuple[float, ...]  # kg on the seat (without m_s); characterisation at the first
+    excitations: tuple[str, ...]
+    runs_per_condition: int
+    shaker_duration: float  # s
+    shaker_fs: float  # Hz
+    reference: Reference
+    comparison: Comparison | None
+
+
+def _floats(table: dict[str, Any], key: str, origin: str) -> tuple[float, ...]:
+    values = table.get(key)
+    if not (isinstance(values, list) and values and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                        and v > 0 for v in values)):
+        raise RecordingError(f"{origin}: {key} must be a non-empty list of positive numbers, got {values!r}")
+    return tuple(float(v) for v in values)
+
+
+def _strings(table: dict[str, Any], key: str, origin: str) -> tuple[str, ...]:
+    values = table.get(key)
+    if not (isinstance(values, list) and values and all(isinstance(v, str) and v for v in values)):
+        raise RecordingError(f"{origin}: {key} must be a non-empty list of names, got {values!r}")
+    return tuple(values)
+
+
+def _number(table: dict[str, Any], key: str, origin: str) -> float:
+    value = table.get(key)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+        raise RecordingError(f"{origin}: {key} must be a positive number, got {value!r}")
+    return float(value)
+
+
+def _name(table: dict[str, Any], key: str, origin: str) -> str:
+    value = table.get(key)
+    if not (isinstance(value, str) and value):
+        raise RecordingError(f"{origin}: {key} must be a name, got {value!r}")
+    return value
+
+
+def parse(table: dict[str, Any], origin: str) -> Campaign:
+    """A campaign from its TOML tables; a missing or wrong entry is a one-line error naming it."""
+    unknown = set(table) - {"campaign", "reference", "comparison"}
+    if unknown:
+        raise RecordingError(f"{origin}: unknown section [{sorted(unknown)[0]}]")
+    c, r = table.get("campaign", {}), table.get("reference", {})
+    where, ref = f"{origin} [campaign]", f"{origin} [reference]"
+    runs = c.get("runs_per_condition")
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise RecordingError(f"{where}: runs_per_condition must be a whole number >= 1, got {runs!r}")
+    comparison = None
+    if "comparison" in table:
+        k, cmp = table["comparison"], f"{origin} [comparison]"
+        band = _floats(k, "band_hz", cmp)
+        if len(band) != 2 or not band[0] < band[1]:
+            raise RecordingError(f"{cmp}: band_hz must be [low, high] with low < high, got {list(band)}")
+        comparison = Comparison(_name(k, "baseline", cmp), _name(k, "candidate", cmp), _floats(k, "loads_kg", cmp),
+                                _strings(k, "excitations", cmp), (band[0], band[1]))
+    return Campaign(_name(c, "name", where), _strings(c, "seats", where), _floats(c, "loads_kg", where),
+                    _strings(c, "excitations", where), runs, _number(c, "shaker_duration_s", where),
+                    _number(c, "shaker_fs_hz", where), Reference(_name(r, "seat", ref), _number(r, "load_kg", ref)),
+                    comparison)
+
+
+def load(path: Path | str) -> Campaign:
+    """The campaign file at ``path``."""
+    try:
+        with open(path, "rb") as fh:
+            table = tomllib.load(fh)
+    except FileNotFoundError:
+        raise RecordingError(f"{path}: no such campaign file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise RecordingError(f"{path}: not valid TOML ({exc})") from None
+    return parse(table, str(path))
+
+
+def paper() -> Campaign:
+    """The paper's campaign (``recordings/data/campaign_paper.toml``)."""
+    return load(Path(str(resources.files("recordings") / "data" / "campaign_paper.toml")))
+
+
+PAPER = paper()
