@@ -29,7 +29,8 @@ CHANNELS: dict[str, Channel] = {c.name: c for c in (
             "d_d < z < d_u)", "seat moving up relative to the platform (extension)",
             "absolute: the model's z, in which the buffers sit at d_d and d_u"),
     Channel("F", "N", "load-cell force on the held upper part", "pushing the held part up (the suspension "
-            "carrying it)", "absolute (a load-cell offset is fitted where a stage needs one)"),
+            "carrying it)", "absolute in the friction and buffer tests (the model's force sum has no offset); the "
+            "air-spring test fits an offset"),
     Channel("p_as", "Pa", "air-spring pressure", "above vacuum", "absolute"),
     Channel("p_add", "Pa", "reservoir pressure", "above vacuum", "absolute"),
     Channel("mdot", "kg/s", "throttle mass flow", "air flowing into the air spring", "absolute"),
@@ -39,7 +40,7 @@ CHANNELS: dict[str, Channel] = {c.name: c for c in (
             "any constant offset (only its changes are used)"),
     Channel("v_d", "m/s", "damper velocity (its own coordinate)", "the damper extending", "absolute"),
     Channel("F_d", "N", "damper force on its upper eye", "pushing the upper eye up (away from the lower)",
-            "absolute (an offset is fitted)"),
+            "any constant offset (fitted)"),
     Channel("a_platform", "m/s^2", "platform (cabin floor) vertical acceleration", "upwards",
             "inertial (its mean is taken off)"),
     Channel("x_platform", "m", "platform vertical displacement", "upwards", "any constant offset"),
