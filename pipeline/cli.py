@@ -14,7 +14,6 @@ from pathlib import Path
 import seat
 from recordings import RecordingError
 from seat.parameters import UNITS, dumps
-from validation.uncertainty import SAMPLES
 
 DEFAULT_RECORDINGS = Path("data/recordings")
 
@@ -200,6 +199,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     from pipeline.identify import identify
     from pipeline.validate import OUTPUTS, run, write
     from validation.shaker import ValidationError
+    from validation.uncertainty import SAMPLES
 
     folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
     if not args.recordings:
@@ -215,7 +215,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
                 print(f"error: {exc}", file=sys.stderr)
                 return 2
     try:
-        v = run(folder, parameters, samples=args.samples, campaign=_campaign(args.campaign))
+        samples = SAMPLES if args.samples is None else args.samples
+        v = run(folder, parameters, samples=samples, campaign=_campaign(args.campaign))
         out = write(v, folder, parameters, args.out, figures=not args.no_figures)
     except (ValidationError, IdentificationError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -352,8 +353,8 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--identification", type=Path, default=Path("out/identification"),
                      help="identification folder (default out/identification)")
     val.add_argument("--out", type=Path, default=Path("out/validation"))
-    val.add_argument("--samples", type=int, default=SAMPLES,
-                     help=f"parameter draws for the uncertainty (default {SAMPLES}; 0: none)")
+    val.add_argument("--samples", type=int, default=None,
+                     help="parameter draws for the uncertainty (default: validation.uncertainty.SAMPLES; 0: none)")
     val.add_argument("--campaign", help="campaign file: the reference condition of Table 1, the comparison of "
                      "the loads check, the figures (default: the paper's, recordings/data/campaign_paper.toml)")
     val.add_argument("--no-figures", action="store_true")
