@@ -146,6 +146,18 @@ def _cmd_stages(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_import(args: argparse.Namespace) -> int:
+    from recordings import layout
+    from recordings.lab_import import import_campaign
+
+    done = import_campaign(layout.load(args.layout), args.exports, args.out, overwrite=args.overwrite)
+    for item in done:
+        print(item.line)
+    written = sum(item.target is not None for item in done)
+    print(f"{args.out}: {written} recordings imported, {len(done) - written} files skipped")
+    return 0
+
+
 def _cmd_identify(args: argparse.Namespace) -> int:
     from identification.common import IdentificationError
     from pipeline.identify import identify
@@ -385,6 +397,13 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--out", type=Path, default=Path("out/optimisation"))
     opt.add_argument("--no-figures", action="store_true")
     opt.set_defaults(func=_cmd_optimise)
+
+    lab = sub.add_parser("import", help="import a laboratory's whole campaign of exports through its layout file")
+    lab.add_argument("layout", help="layout file (TOML; docs/recordings.md)")
+    lab.add_argument("exports", help="folder of the lab's exports (.csv, .txt, .dat, .mat)")
+    lab.add_argument("--out", type=Path, required=True, help="folder of recordings to write")
+    lab.add_argument("--overwrite", action="store_true", help="replace recordings of the same name")
+    lab.set_defaults(func=_cmd_import)
 
     imp = sub.add_parser("import-csv", help="import a rig's CSV export as a checked recording")
     imp.add_argument("file")

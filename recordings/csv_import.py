@@ -64,7 +64,7 @@ class CsvLayout:
     invert: tuple[str, ...] = field(default_factory=tuple)  # channels whose polarity is reversed
 
 
-def _sniff(path: Path) -> str:
+def sniff_delimiter(path: Path) -> str:
     with open(path, newline="", encoding="utf-8-sig") as fh:
         head = fh.read(4096)
     try:
@@ -87,7 +87,7 @@ def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout =
     if not columns:
         raise RecordingError(f"{path}: no column mapping given")
     try:
-        raw = pd.read_csv(path, sep=layout.delimiter or _sniff(path), decimal=layout.decimal,
+        raw = pd.read_csv(path, sep=layout.delimiter or sniff_delimiter(path), decimal=layout.decimal,
                           comment="#", skipinitialspace=True, encoding="utf-8-sig")
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise RecordingError(f"{path}: not a readable CSV ({' '.join(str(exc).split())[:120]})") from None
@@ -95,13 +95,13 @@ def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout =
     for name in [layout.time_column] + [c.source for c in columns]:
         if name not in raw.columns:
             raise RecordingError(f"{path}: no column {name!r} (columns: {', '.join(raw.columns)})")
-    t = units.array_to_si(_numeric(raw[layout.time_column], path, layout.time_column), layout.time_unit, "s", 0.0)
+    t = units.array_to_si(numeric_column(raw[layout.time_column], path, layout.time_column), layout.time_unit, "s", 0.0)
     fs = _sample_rate(t, path, layout)
     out = {}
     for c in columns:
         if c.channel in out:
             raise RecordingError(f"{path}: channel {c.channel!r} mapped twice")
-        x = units.array_to_si(_numeric(raw[c.source], path, c.source), c.unit, catalogue.CHANNELS[c.channel].unit,
+        x = units.array_to_si(numeric_column(raw[c.source], path, c.source), c.unit, catalogue.CHANNELS[c.channel].unit,
                               layout.p0)
         if c.channel in layout.invert:
             x = -x
@@ -114,7 +114,7 @@ def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout =
     return data, fs
 
 
-def _numeric(col: pd.Series, path: Path, name: str) -> np.ndarray:
+def numeric_column(col: pd.Series, path: Path, name: str) -> np.ndarray:
     x = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
     if x.size == 0 or np.all(np.isnan(x)):
         raise RecordingError(f"{path}: column {name!r} is empty")
@@ -126,6 +126,12 @@ def _numeric(col: pd.Series, path: Path, name: str) -> np.ndarray:
 
 
 def _sample_rate(t: np.ndarray, path: Path, layout: CsvLayout) -> float:
+    return uniform_rate(t, path, layout.uniform_tolerance)
+
+
+def uniform_rate(t: np.ndarray, path: Path, tolerance: float) -> float:
+    """The sample rate [Hz] of the time stamps ``t`` [s], refusing ones that repeat, go back, or
+    step unevenly by more than ``tolerance`` of the median step."""
     if t.size < 2:
         raise RecordingError(f"{path}: time column has fewer than 2 samples")
     steps = np.diff(t)
@@ -138,10 +144,10 @@ def _sample_rate(t: np.ndarray, path: Path, layout: CsvLayout) -> float:
                              f"(data row {i + 2})")
     dt = float(np.median(steps))
     worst = int(np.argmax(np.abs(steps - dt)))
-    if abs(steps[worst] - dt) > layout.uniform_tolerance * dt:
+    if abs(steps[worst] - dt) > tolerance * dt:
         raise RecordingError(f"{path}: sampling not uniform: step {float(steps[worst]):g} s at data row "
                              f"{worst + 2} against a median of {dt:g} s "
-                             f"(tolerance {layout.uniform_tolerance:.0%})")
+                             f"(tolerance {tolerance:.0%})")
     return 1.0 / dt
 
 

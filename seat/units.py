@@ -24,17 +24,21 @@ class Unit:
     si: str
     factor: float
     gauge: bool = False  # a gauge pressure: absolute = factor · value + p0
+    normal_volume: bool = False  # a normal volume flow: mass flow = factor · value · ρ_ref [kg/s]
 
 
 def _gauge(factor: float) -> Unit:
     return Unit("Pa", factor, gauge=True)
 
 
+PSI = 6894.757293168  # Pa, one pound-force per square inch
+
+
 # unit as written (after :func:`normalise`) -> Unit
 UNITS: dict[str, Unit] = {
     "1": Unit("1", 1.0),
     # time
-    "s": Unit("s", 1.0), "ms": Unit("s", 1e-3),
+    "s": Unit("s", 1.0), "ms": Unit("s", 1e-3), "min": Unit("s", 60.0),
     # length
     "m": Unit("m", 1.0), "cm": Unit("m", 1e-2), "mm": Unit("m", 1e-3), "um": Unit("m", 1e-6),
     "µm": Unit("m", 1e-6),
@@ -49,10 +53,17 @@ UNITS: dict[str, Unit] = {
     "N": Unit("N", 1.0), "daN": Unit("N", 10.0), "kN": Unit("N", 1e3),
     # pressure: absolute, then gauge
     "Pa": Unit("Pa", 1.0), "kPa": Unit("Pa", 1e3), "MPa": Unit("Pa", 1e6), "mbar": Unit("Pa", 1e2),
-    "bar": Unit("Pa", 1e5),
-    "barg": _gauge(1e5), "kPag": _gauge(1e3),
+    "bar": Unit("Pa", 1e5), "psi": Unit("Pa", PSI),
+    "bar abs": Unit("Pa", 1e5), "bara": Unit("Pa", 1e5), "bar(a)": Unit("Pa", 1e5), "kPa(a)": Unit("Pa", 1e3),
+    "kPaa": Unit("Pa", 1e3), "psia": Unit("Pa", PSI),
+    "barg": _gauge(1e5), "bar g": _gauge(1e5), "bar(g)": _gauge(1e5), "kPag": _gauge(1e3), "kPa(g)": _gauge(1e3),
+    "kPa g": _gauge(1e3), "psig": _gauge(PSI),
     # mass flow
     "kg/s": Unit("kg/s", 1.0), "g/s": Unit("kg/s", 1e-3), "g/min": Unit("kg/s", 1e-3 / 60),
+    "kg/h": Unit("kg/s", 1 / 3600), "kg/min": Unit("kg/s", 1 / 60),
+    # normal volume flow: litres at the reference conditions a column states (its density ρ_ref)
+    "Nl/min": Unit("kg/s", 1e-3 / 60, normal_volume=True), "NL/min": Unit("kg/s", 1e-3 / 60, normal_volume=True),
+    "Nm^3/h": Unit("kg/s", 1 / 3600, normal_volume=True),
     # temperature
     "K": Unit("K", 1.0),
     # the model's coefficients
@@ -94,15 +105,25 @@ def lookup(unit: str, si_unit: str) -> Unit:
 
 def to_si(value: float, unit: str, si_unit: str) -> float:
     """Convert ``value`` given in ``unit`` to ``si_unit``; raise :class:`UnitError` if they differ.
-    A gauge unit is refused here: it needs the ambient pressure (:func:`array_to_si`)."""
+    A gauge unit or a normal volume flow is refused here: it needs the ambient pressure or the
+    reference density (:func:`array_to_si`)."""
     u = lookup(unit, si_unit)
     if u.gauge:
         raise UnitError(f"unit {unit!r} is a gauge pressure; give an absolute unit")
+    if u.normal_volume:
+        raise UnitError(f"unit {unit!r} is a normal volume flow; give a mass flow")
     return value * u.factor
 
 
-def array_to_si(values: np.ndarray, unit: str, si_unit: str, p0: float) -> np.ndarray:
-    """A signal in ``unit`` as ``si_unit``; a gauge pressure is made absolute with ``p0`` [Pa]."""
+def array_to_si(values: np.ndarray, unit: str, si_unit: str, p0: float,
+                reference_density: float | None = None) -> np.ndarray:
+    """A signal in ``unit`` as ``si_unit``; a gauge pressure is made absolute with ``p0`` [Pa], a
+    normal volume flow a mass flow with ``reference_density`` [kg/m³] (required for it)."""
     u = lookup(unit, si_unit)
     x = np.asarray(values, dtype=float) * u.factor
+    if u.normal_volume:
+        if reference_density is None or not reference_density > 0:
+            raise UnitError(f"unit {unit!r} is a normal volume flow: state its reference density "
+                            "(e.g. 1.293 kg/m³ at 0 °C and 1.01325 bar, DIN 1343; 1.185 kg/m³ ANR, ISO 6358)")
+        x = x * reference_density
     return x + p0 if u.gauge else x
