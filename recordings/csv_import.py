@@ -114,7 +114,11 @@ def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout =
     return data, fs
 
 
-def numeric_column(col: pd.Series, path: Path, name: str) -> np.ndarray:
+def numeric_column(col: pd.Series, path: Path, name: str, decimal: str = ".") -> np.ndarray:
+    """A column's values as floats; a column that pandas kept as text (one bad cell among decimal
+    commas) is read value by value, so that the bad cell is the one named."""
+    if not pd.api.types.is_numeric_dtype(col) and decimal != ".":
+        col = col.astype(str).str.strip().str.replace(decimal, ".", regex=False)
     x = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
     if x.size == 0 or np.all(np.isnan(x)):
         raise RecordingError(f"{path}: column {name!r} is empty")

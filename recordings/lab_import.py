@@ -63,9 +63,9 @@ def _read_csv(path: Path, columns: tuple[Column, ...], reading: Reading) -> tupl
     for name in wanted:
         if name not in raw.columns:
             raise RecordingError(f"{path}: no column {name!r} (columns: {', '.join(raw.columns)})")
-    values = {c.source: numeric_column(raw[c.source], path, c.source) for c in columns}
+    values = {c.source: numeric_column(raw[c.source], path, c.source, reading.decimal) for c in columns}
     return values, _rate(path, reading, lambda: numeric_column(raw[reading.timing.column], path,
-                                                               reading.timing.column))
+                                                               reading.timing.column, reading.decimal))
 
 
 def _read_mat(path: Path, columns: tuple[Column, ...], reading: Reading) -> tuple[dict[str, np.ndarray], float]:
