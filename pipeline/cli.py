@@ -61,10 +61,11 @@ def _cmd_params_units(args: argparse.Namespace) -> int:
 
 
 def _campaign(path: str | None):
-    """The campaign file ``path``, or the paper's."""
+    """The campaign file ``path``; None for the default (the paper's, or for validation the one
+    the recordings amount to)."""
     from recordings import campaign
 
-    return campaign.paper() if path is None else campaign.load(path)
+    return None if path is None else campaign.load(path)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -88,10 +89,11 @@ def _cmd_check(args: argparse.Namespace) -> int:
 def _cmd_recordings(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
+    from recordings.campaign import PAPER
     from recordings.virtual_rig import RigConfig, Truth, record_all
 
     truth = Truth.from_modified(seat.load(args.truth) if args.truth else seat.modified())
-    config = RigConfig.for_campaign(_campaign(args.campaign), seed=args.seed)
+    config = RigConfig.for_campaign(_campaign(args.campaign) or PAPER, seed=args.seed)
     if args.ideal:
         ideal = RigConfig.ideal()
         config = replace(config, sensors=ideal.sensors, shear_inertia=ideal.shear_inertia)
@@ -236,7 +238,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     sys.stdout.write(Path(out / "table1.md").read_text(encoding="utf-8"))
     passed = sum(c.passed is True for c in v.checks)
     print(f"{out}: {', '.join(OUTPUTS)}, figures/ "
-          f"({sum(v.seconds.values()):.1f} s); checks: {passed} passed, {len(v.failed)} failed")
+          f"({sum(v.seconds.values()):.1f} s); checks: {passed} passed, {len(v.failed)} failed"
+          + (f", {len(v.not_applicable)} not applicable" if v.not_applicable else ""))
     for c in v.checks:
         if c.passed is None:
             print(c.line())

@@ -46,7 +46,11 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
     for stage in registry.STAGES if stages is None else stages:
         used_before = len(recs.used)
         with Timer() as timer:
-            result = stage.identify(recs, Prior(prior, dict(done)))
+            try:
+                result = stage.identify(recs, Prior(prior, dict(done)))
+            except IdentificationError as exc:
+                exc.completed = list(results)  # the stages that ran, for the partial report
+                raise
         if result.stage != stage.name or set(result.values) != set(stage.determines):
             raise RuntimeError(f"stage {stage.name} returned {sorted(result.values)} as stage {result.stage!r}; "
                                f"it declares {list(stage.determines)}")
@@ -166,6 +170,14 @@ def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParamete
         keep_previous(out)
         out.mkdir(parents=True)
         (out / "failed.txt").write_text(f"{exc}\n", encoding="utf-8")
+        completed = getattr(exc, "completed", [])
+        if completed:  # a partial report: the stages that ran, their figures, and the failure
+            text = report_md(base or seat.modified(), completed, recordings_dir).replace(
+                "# Identification report", "# Identification report (partial: a stage failed)", 1)
+            (out / "report.md").write_text(text + f"\n## Failed\n\n{exc}\n\nNo parameter set was written.\n",
+                                           encoding="utf-8")
+            if figures:
+                _figures(completed, out / "figures")
         raise
     tmp = staging(out)
     (tmp / "parameters.toml").write_text(parameters_toml(p, results, stages), encoding="utf-8")

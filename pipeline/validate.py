@@ -29,7 +29,7 @@ from identification.common import Timer
 from pipeline.outputs import publish, staging
 from pipeline.validation_figures import figures
 from recordings import catalogue
-from recordings.campaign import PAPER, Campaign
+from recordings.campaign import PAPER, Campaign, from_conditions
 from recordings.excitation import CLASSES
 from validation import checks as vchecks
 from validation.damping import Resonance, damping_test
@@ -64,6 +64,10 @@ class Validation:
     def failed(self) -> list[vchecks.Check]:
         return [c for c in self.checks if c.passed is False]
 
+    @property
+    def not_applicable(self) -> list[vchecks.Check]:
+        return [c for c in self.checks if not c.applicable]
+
 
 def _recordings(folder: Path) -> tuple[list[Path], list[Path]]:
     """(shaker, damping) recordings of ``folder``."""
@@ -83,9 +87,12 @@ def _recordings(folder: Path) -> tuple[list[Path], list[Path]]:
 
 
 def _appendix_a(conds: list[Condition], campaign: Campaign) -> dict[str, tuple[float, float]]:
-    """The Appendix A conventional seat on Table 1's recorded inputs: mean SEAT and travel."""
+    """The Appendix A conventional seat on Table 1's recorded inputs: mean SEAT and travel (none
+    when the campaign's reference is not the paper's Table 1 condition)."""
     p = seat.conventional()
-    out = {}
+    out: dict[str, tuple[float, float]] = {}
+    if campaign.reference != PAPER.reference:
+        return out
     for c in conds:
         if of_reference(c, campaign.reference):
             s, d = [], []
@@ -98,9 +105,21 @@ def _appendix_a(conds: list[Condition], campaign: Campaign) -> dict[str, tuple[f
     return out
 
 
-def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign: Campaign = PAPER) -> Validation:
+def _campaign_of(runs: list[RunComparison]) -> Campaign:
+    """The paper's campaign when the recordings hold its reference condition, else the one they
+    amount to (:func:`recordings.campaign.from_conditions`)."""
+    keys = [(r.meta.seat, r.meta.load_mass, r.meta.excitation) for r in runs]
+    if any((s, m) == (PAPER.reference.seat, PAPER.reference.load) for s, m, _ in keys):
+        return PAPER
+    per = [keys.count(k) for k in dict.fromkeys(keys)]
+    return from_conditions(list(dict.fromkeys(keys)), min(per), runs[0].meta.sample_rate,
+                           float(runs[0].t[-1] - runs[0].t[0]))
+
+
+def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign: Campaign | None = None) -> Validation:
     """Validate the parameter file ``parameters`` on the shaker recordings of ``recordings_dir``;
-    Table 1, the checks and the figures are those of ``campaign`` (default: the paper's)."""
+    Table 1, the checks and the figures are those of ``campaign`` (default: the paper's when the
+    recordings hold its reference condition, else the campaign the recordings amount to)."""
     seconds = {}
     if not parameters.exists():
         raise ValidationError(STAGE, f"{parameters}: no identified parameter set (make identify)")
@@ -109,6 +128,7 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     with Timer() as t:
         runs = [compare(path, p) for path in shaker]
     seconds["shaker runs"] = t.seconds
+    campaign = campaign or _campaign_of(runs)
     ref = campaign.reference
     conds = conditions(runs, ref)
     table = rows(conds, ref)
@@ -128,11 +148,11 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     with Timer() as t:
         resonances = [damping_test(path, p) for path in damping]
     seconds["damping test"] = t.seconds
-    found = (vchecks.table1_regression(appendix) + vchecks.model_against_measurement(conds)
+    found = (vchecks.table1_regression(appendix, ref) + vchecks.model_against_measurement(conds)
              + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison))
     if not table:
-        found.append(vchecks.Check("Table 1", False, f"no shaker runs of the {ref.seat} seat at {ref.load:g} kg "
-                                   f"with {', '.join(EXCITATIONS)}"))
+        found.append(vchecks.Check.not_applicable("Table 1", f"no shaker runs of the {ref.seat} seat at "
+                                                  f"{ref.load:g} kg with {', '.join(EXCITATIONS)}"))
     return Validation(campaign, p, runs, conds, table, appendix, intervals, refused, samples, resonances, found,
                       seconds)
 
@@ -177,6 +197,8 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
            "static equilibrium. SEAT = a_wS/a_wP (Wk, ISO 2631-1, applied as its exact response on the "
            "FFT); travel is the peak-to-peak relative displacement; values are means over the runs "
            "(ISO 10326-1). Spectra: Welch, Hann, 16 s segments (Δf = 0.0625 Hz), 50 % overlap.", "",
+           f"Campaign: {v.campaign.name} (reference condition {v.campaign.reference.seat} seat at "
+           f"{v.campaign.reference.load:g} kg).", "",
            f"## Table 1 ({v.campaign.reference.seat} seat, {v.campaign.reference.load:g} kg)", "",
            to_markdown(v.table)]
     if v.intervals:

@@ -117,6 +117,40 @@ def load(path: Path | str) -> Campaign:
     return parse(table, str(path))
 
 
+def from_conditions(conditions: list[tuple[str, float, str]], runs_per_condition: int, shaker_fs: float,
+                    shaker_duration: float) -> Campaign:
+    """The campaign a set of shaker conditions (seat, load [kg], excitation) amounts to, for
+    recordings made without a campaign file: its seats, loads and excitations as recorded; the
+    reference condition the paper's (conventional, 100 kg) where recorded, else the first
+    conventional (else first) seat at its most recorded load; the paper's comparison (modified
+    against conventional, 0.5-4 Hz) at every load and excitation both seats were recorded at."""
+    if not conditions:
+        raise RecordingError("no shaker conditions to make a campaign of")
+
+    def ordered(values):
+        return tuple(dict.fromkeys(values))
+
+    seats = ordered(sorted({c[0] for c in conditions}, key=lambda s: (s != "conventional", s != "modified", s)))
+    loads = ordered(c[1] for c in conditions)
+    excitations = ordered(sorted({c[2] for c in conditions}, key=lambda e: (e not in ("WNP", "EM3", "EM6"), e)))
+    paper_ref = PAPER.reference
+    if any((c[0], c[1]) == (paper_ref.seat, paper_ref.load) for c in conditions):
+        reference = paper_ref
+    else:
+        first = seats[0]
+        at = [c[1] for c in conditions if c[0] == first]
+        reference = Reference(first, max(dict.fromkeys(at), key=at.count))
+    comparison = None
+    cmp = PAPER.comparison
+    if cmp is not None:
+        both = [(m, e) for (s, m, e) in conditions if s == cmp.baseline and (cmp.candidate, m, e) in set(conditions)]
+        if both:
+            comparison = Comparison(cmp.baseline, cmp.candidate, tuple(sorted({m for m, _ in both})),
+                                    ordered(e for e in excitations if any(e == x for _, x in both)), cmp.band)
+    return Campaign("derived from the recordings", seats, loads, excitations, runs_per_condition, shaker_duration,
+                    shaker_fs, reference, comparison)
+
+
 def paper() -> Campaign:
     """The paper's campaign (``recordings/data/campaign_paper.toml``)."""
     return load(Path(str(resources.files("recordings") / "data" / "campaign_paper.toml")))

@@ -133,6 +133,12 @@ def test_missing_recording_fails_naming_the_stage(ideal_run, tmp_path):
     (out / "parameters.toml").write_text("# an earlier result\n")
     _expect_failure(folder, out, "stage friction", "needs both friction runs")
     assert (tmp_path / "out.previous" / "parameters.toml").read_text() == "# an earlier result\n"
+    # a partial report: the stages that ran before the failure, their figures, and the failure
+    report = (out / "report.md").read_text()
+    assert report.startswith("# Identification report (partial: a stage failed)")
+    assert all(f"## {s} (" in report for s in ("geometry", "air_spring", "damper")) and "## friction (" not in report
+    assert "## Failed" in report and "needs both friction runs" in report
+    assert (out / "figures" / "damper.png").exists() and not (out / "figures" / "friction.png").exists()
 
 
 def test_wrong_recording_fails_naming_the_stage(ideal_run, tmp_path):

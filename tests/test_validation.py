@@ -215,3 +215,23 @@ def test_a_bad_campaign_file_is_one_line_naming_the_entry(tmp_path, text, messag
                "--campaign", str(path), "--out", str(tmp_path / "v"))
     assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
     assert message in done.stderr and "bad.toml" in done.stderr
+
+
+def test_recordings_without_a_campaign_file_make_their_own_and_conditions_not_run_are_not_failures(tmp_path):
+    """A lab's shaker runs at 80 kg only, validated without --campaign: Table 1, Fig. 7 and the loads
+    check follow the conditions recorded; the paper's regression and the loads at 50 and 120 kg are
+    n/a with the reason, not failures; exit 0."""
+    lab = campaign.parse(__import__("tomllib").loads(LAB_CAMPAIGN.replace("shaker_duration_s = 30.0",
+                                                                          "shaker_duration_s = 60.0")), "lab")
+    rec = record_runs(tmp_path / "rec", Truth.from_modified(seat.modified()), RigConfig.for_campaign(lab, seed=5),
+                      ("shaker",))
+    seat.save(seat.modified(), tmp_path / "p.toml")
+    done = cli("validate", "--recordings", str(rec), "--parameters", str(tmp_path / "p.toml"), "--samples", "0",
+               "--out", str(tmp_path / "val"))
+    assert done.returncode == 0, done.stderr
+    checks_txt = (tmp_path / "val" / "checks.txt").read_text()
+    assert "n/a    Table 1 regression: the paper's Table 1 is for the conventional seat at 100 kg; the campaign's " \
+           "reference is the conventional seat at 80 kg" in checks_txt
+    assert "FAIL" not in checks_txt and "pass   loads, EM3 80 kg: modified transmits less below 4 Hz" in checks_txt
+    assert (tmp_path / "val" / "figures" / "fig7_conventional_80kg.png").exists()
+    assert "not applicable" in done.stdout

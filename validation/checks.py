@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from recordings.campaign import PAPER as PAPER_CAMPAIGN
-from recordings.campaign import Comparison
+from recordings.campaign import Comparison, Reference
 from validation.metrics import band_transmissibility
-from validation.table1 import LOAD, PAPER, Condition
+from validation.table1 import LOAD, PAPER, SEAT, Condition
 
 SEAT_TOLERANCE = 0.06  # Table 1's simulated SEAT, EM3 and EM6 (the issue asks 10 %; the model allows 6 %)
 TRAVEL_TOLERANCE = 0.25  # Table 1's simulated peak-to-peak travel, EM3 and EM6 (a peak of a random record)
@@ -34,14 +34,21 @@ MODEL_TRAVEL_TOLERANCE = 0.15  # identified model against measured travel (the p
 
 @dataclass(frozen=True)
 class Check:
-    """One check: ``passed`` is None for a figure reported without a verdict."""
+    """One check: ``passed`` is None for a figure reported without a verdict, and for a check the
+    campaign's recordings cannot apply to (``applicable`` False; ``detail`` says why)."""
 
     name: str
     passed: bool | None
     detail: str
+    applicable: bool = True
+
+    @classmethod
+    def not_applicable(cls, name: str, why: str) -> Check:
+        """A check that needs recordings or conditions the campaign does not have."""
+        return cls(name, None, why, applicable=False)
 
     def line(self) -> str:
-        verdict = {True: "pass", False: "FAIL", None: "report"}[self.passed]
+        verdict = "n/a" if not self.applicable else {True: "pass", False: "FAIL", None: "report"}[self.passed]
         return f"{verdict:6s} {self.name}: {self.detail}"
 
 
@@ -49,10 +56,18 @@ def _relative(value: float, reference: float) -> float:
     return value / reference - 1
 
 
-def table1_regression(appendix_a: dict[str, tuple[float, float]]) -> list[Check]:
+def table1_regression(appendix_a: dict[str, tuple[float, float]],
+                      reference: Reference = PAPER_CAMPAIGN.reference) -> list[Check]:
     """``appendix_a``: excitation → (mean SEAT, mean travel [m]) of the Appendix A conventional seat
-    on the recorded inputs."""
-    out = []
+    on the recorded inputs. The paper's values are for the conventional seat at 100 kg: for another
+    reference condition the regression does not apply."""
+    if (reference.seat, reference.load) != (SEAT, LOAD):
+        return [Check.not_applicable("Table 1 regression", f"the paper's Table 1 is for the {SEAT} seat at {LOAD:g} "
+                                     f"kg; the campaign's reference is the {reference.seat} seat at "
+                                     f"{reference.load:g} kg")]
+    missing = [exc for exc in PAPER if exc not in appendix_a]
+    out = [Check.not_applicable(f"Table 1 {exc} regression", f"no {SEAT} {LOAD:g} kg runs under {exc} in the "
+                                "recordings") for exc in missing]
     for exc, (seat, travel) in appendix_a.items():
         if exc not in PAPER:
             continue
@@ -102,9 +117,13 @@ def iso_10326(conds: list[Condition]) -> list[Check]:
                if r.conformance is not None and not r.conformance.ok]
         unknown = [r.path.name for r in c.runs if r.conformance is None]
         worst = max((r.conformance.worst_psd_deviation for r in c.runs if r.conformance), default=float("nan"))
-        detail = (f"worst PSD deviation {worst:.1%} of the peak (limit 10 %)" if not bad and not unknown
-                  else "; ".join(bad + [f"{u}: excitation is not a known class" for u in unknown]))
-        out.append(Check(f"input class, {name}", not bad and not unknown, detail))
+        if unknown and not bad:
+            out.append(Check.not_applicable(f"input class, {name}", f"{c.excitation!r} is not a class of ISO 7096 "
+                                            "(EM1-EM9) or the paper's WNP; its input was not checked"))
+            continue
+        detail = (f"worst PSD deviation {worst:.1%} of the peak (limit 10 %)" if not bad
+                  else "; ".join(bad))
+        out.append(Check(f"input class, {name}", not bad, detail))
     return out
 
 
@@ -127,7 +146,9 @@ def loads(conds: list[Condition], comparison: Comparison | None = PAPER_CAMPAIGN
         for m in loads_kg:
             conv, mod = by.get((base, m, exc)), by.get((cand, m, exc))
             if conv is None or mod is None:
-                out.append(Check(f"loads, {exc} {m:g} kg", False, "needs shaker runs of both seats at this load"))
+                missing = " and ".join(s for s, c in ((base, conv), (cand, mod)) if c is None)
+                out.append(Check.not_applicable(f"loads, {exc} {m:g} kg", f"no shaker runs of the {missing} seat at "
+                                                f"{m:g} kg under {exc} in the recordings"))
                 continue
             t_c, t_m = band_ratio(conv, band), band_ratio(mod, band)
             gains[m] = 1 - t_m / t_c
