@@ -29,6 +29,7 @@ from identification.common import (
 )
 from identification.stage import Prior, Stage
 from identification.suspension import load_cell_force, motion_path, white_noise_level
+from seat.parameters import BOUC_WEN
 
 NAME = "friction"
 NAMES = ("k_ff", "beta", "gamma")
@@ -106,7 +107,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
             ax.legend()
 
     corr = correlations(result, ["k_ff", "s", "d"])
-    notes = [f"saturation force k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N",
+    notes = [f"β and γ in the paper's labels: {BOUC_WEN['paper']}; in the standard form {BOUC_WEN['standard']}",
+             f"saturation force k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N",
              "bootstrap bias taken off (mean of the replicates less the fit): "
              + ", ".join(f"{k} {b / v:+.2%}" for k, b, v in zip(NAMES, bias, fitted, strict=True)),
              "correlations of the fitted parameters (k_ff, s = β+γ, d = β-γ): "

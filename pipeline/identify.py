@@ -28,7 +28,7 @@ from identification import stages as registry
 from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
 from identification.stage import Prior, Stage
 from pipeline.outputs import keep_previous, publish, staging
-from seat.parameters import NUMERIC, SOURCES, SeatParameters
+from seat.parameters import NUMERIC, SOURCES, SeatParameters, bouc_wen_comment
 
 
 def not_identified(stages: list[Stage]) -> dict[str, str]:
@@ -83,9 +83,12 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
     units = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
     stage_of = {name: r for r in results for name in r.values}
     lines = ["# Identified by `make identify` (pipeline/identify.py); SI units throughout.",
-             "[seat]", f'name = "{p.name}"', f"reservoir = {'true' if p.reservoir else 'false'}", "",
-             "[parameters]"]
-    lines += [f"{n} = {getattr(p, n)!r}  # [{units[n]}]" for n in NUMERIC]
+             "[seat]", f'name = "{p.name}"', f"reservoir = {'true' if p.reservoir else 'false'}",
+             'bouc_wen = "paper"  # the labels of beta and gamma (see [parameters])', "", "[parameters]"]
+    for n in NUMERIC:
+        if n == "beta":
+            lines += bouc_wen_comment()
+        lines.append(f"{n} = {getattr(p, n)!r}  # [{units[n]}]")
     lines += ["", "[identified]  # value, standard error (1 sigma), stage"]
     for name, r in stage_of.items():
         lines.append(f'{name} = {{ value = {r.values[name]!r}, stderr = {r.stderr[name]!r}, stage = "{r.stage}" }}')

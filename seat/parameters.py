@@ -209,12 +209,48 @@ def _construct(values: dict[str, Any], *, reservoir: bool, name: str, origin: st
         raise ParameterError(f"{origin}: {exc}") from None
 
 
+# the friction law's labels (DESIGN §Physics 3): the paper's, which this project keeps, and the
+# standard Bouc-Wen form's; a file says which it uses, so that neither is misread as the other
+BOUC_WEN = {
+    "paper": "dF_ff/dt = -k_ff v - gamma |v| F_ff + beta v |F_ff| (eq. 8 as corrected; saturates at k_ff/(beta+gamma))",
+    "standard": "dz/dt = A v - beta |v| z - gamma v |z| with z = -F_ff (the paper's gamma is this beta, "
+                "its beta this gamma)",
+}
+
+
+def bouc_wen_comment() -> list[str]:
+    """The lines a parameter file or report writes next to beta and gamma."""
+    return [f"# beta, gamma in the paper's labels: {BOUC_WEN['paper']}",
+            f"#   in the standard form {BOUC_WEN['standard']}"]
+
+
+def _bouc_wen_labels(head: dict[str, Any], raw: dict[str, Any], path: Path | str) -> dict[str, Any]:
+    """``raw``'s beta and gamma in the paper's labels. A file that gives beta != gamma must say
+    which labels it uses ([seat] bouc_wen = "paper" or "standard"); "standard" ones are swapped."""
+    labels = head.get("bouc_wen")
+    if labels is None:
+        if "beta" in raw or "gamma" in raw:
+            beta, gamma = raw.get("beta"), raw.get("gamma")
+            if beta != gamma:
+                raise ParameterError(f"{path}: [seat] does not say which Bouc-Wen labels beta and gamma use; add "
+                                     f'bouc_wen = "paper" ({BOUC_WEN["paper"]}) or "standard"')
+        return raw
+    if labels not in BOUC_WEN:
+        raise ParameterError(f"{path}: [seat] bouc_wen = {labels!r}: write \"paper\" or \"standard\"")
+    if labels == "standard":
+        raw = dict(raw)
+        raw["beta"], raw["gamma"] = raw.pop("gamma", None), raw.pop("beta", None)
+        raw = {k: v for k, v in raw.items() if v is not None}
+    return raw
+
+
 def load(path: Path | str) -> SeatParameters:
     """Read a parameter file written by :func:`save` or by hand.
 
-    ``[seat]`` gives ``name``, ``reservoir`` and optionally ``base`` (a named seat whose values
-    fill in what ``[parameters]`` leaves out). Without a base, every parameter of the paper must
-    be given; those it does not have (r_lam) default to seats.toml's ``[model]``.
+    ``[seat]`` gives ``name``, ``reservoir``, optionally ``base`` (a named seat whose values
+    fill in what ``[parameters]`` leaves out) and ``bouc_wen``, the labels of beta and gamma
+    (required when they differ: :data:`BOUC_WEN`). Without a base, every parameter of the paper
+    must be given; those it does not have (r_lam) default to seats.toml's ``[model]``.
     """
     table = _read_toml(path)
     head = table.get("seat", {})
@@ -232,7 +268,7 @@ def load(path: Path | str) -> SeatParameters:
         values.pop("name")
     else:
         reservoir_default = False
-    values |= _values_si(table.get("parameters", {}), str(path))
+    values |= _values_si(_bouc_wen_labels(head, table.get("parameters", {}), path), str(path))
     reservoir = head.get("reservoir", reservoir_default)
     if not isinstance(reservoir, bool):
         raise ParameterError(f"{path}: [seat] reservoir must be true or false")
@@ -243,9 +279,11 @@ def load(path: Path | str) -> SeatParameters:
 def dumps(p: SeatParameters) -> str:
     """The parameter set as TOML, SI, one commented line per value (round-trips exactly)."""
     lines = ["[seat]", f'name = "{p.name}"', f"reservoir = {'true' if p.reservoir else 'false'}",
-             "", "[parameters]  # SI units"]
+             'bouc_wen = "paper"  # the labels of beta and gamma (see [parameters])', "", "[parameters]  # SI units"]
     for f in fields(SeatParameters):
         if f.name in NUMERIC:
+            if f.name == "beta":
+                lines += bouc_wen_comment()
             lines.append(f"{f.name} = {getattr(p, f.name)!r}  # [{f.metadata['unit']}] {f.metadata['text']}")
     return "\n".join(lines) + "\n"
 

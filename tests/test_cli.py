@@ -31,7 +31,7 @@ def test_params_show_output_is_a_loadable_file(tmp_path):
 
 def test_bad_file_is_one_line_and_exit_2(tmp_path):
     path = tmp_path / "bad.toml"
-    path.write_text('[seat]\nbase = "modified"\n[parameters]\nbeta = -3000\n', encoding="utf-8")
+    path.write_text('[seat]\nbase = "modified"\nbouc_wen = "paper"\n[parameters]\nbeta = -3000\n', encoding="utf-8")
     res = run("params", "check", str(path))
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()

@@ -148,3 +148,26 @@ def test_a_full_file_without_base_takes_r_lam_from_the_model_defaults(tmp_path):
     path.write_text(text + "\n", encoding="utf-8")
     p = seat.load(path)
     assert p.r_lam == 0.999 and p == seat.modified()
+
+
+def test_bouc_wen_labels_are_declared_and_never_misread(tmp_path):
+    """A file with beta != gamma must say whose labels it uses; the standard form's are swapped
+    into the paper's (DESIGN §Physics 3: the standard β_s is the paper's γ, γ_s its β)."""
+    p = seat.modified().replace(beta=2500.0, gamma=1500.0)
+    saved = seat.save(p, tmp_path / "p.toml")
+    text = saved.read_text()
+    assert 'bouc_wen = "paper"' in text and "# beta, gamma in the paper's labels:" in text
+    assert seat.load(saved) == p
+    head = '[seat]\nname = "x"\nbase = "modified"\n'
+    (tmp_path / "undeclared.toml").write_text(head + "[parameters]\nbeta = 2500.0\ngamma = 1500.0\n")
+    with pytest.raises(seat.ParameterError, match="does not say which Bouc-Wen labels"):
+        seat.load(tmp_path / "undeclared.toml")
+    standard = head + 'bouc_wen = "standard"\n[parameters]\nbeta = 1500.0\ngamma = 2500.0\n'
+    (tmp_path / "standard.toml").write_text(standard)
+    q = seat.load(tmp_path / "standard.toml")
+    assert (q.beta, q.gamma) == (2500.0, 1500.0)
+    (tmp_path / "equal.toml").write_text(head + "[parameters]\nbeta = 2100.0\ngamma = 2100.0\n")
+    assert seat.load(tmp_path / "equal.toml").beta == 2100.0  # equal values cannot be misread
+    (tmp_path / "bad.toml").write_text(head + 'bouc_wen = "wen"\n')
+    with pytest.raises(seat.ParameterError, match=r'bouc_wen = .wen.: write "paper" or "standard"'):
+        seat.load(tmp_path / "bad.toml")
