@@ -47,6 +47,29 @@ def _buffer_data(runs, prior: seat.SeatParameters, z_readings: list[np.ndarray],
 
 
 BOOTSTRAP = 20
+CONTACT_FORCE = 20.0  # N: where F - F_as - F_d - F_ff leaves zero by this much, a buffer has been reached
+CONTACT_RANGE = 0.03  # m: the fitted contact points lie within this of the data's estimate
+CONTACT_STARTS = (0.0, -0.002, 0.002)  # m: starts of the contact points about the estimate (inwards first)
+
+
+def contact_points(z: np.ndarray, F_b: np.ndarray) -> tuple[float, float]:
+    """Starting values of d_d and d_u [m] from the data: the innermost z below and above the
+    stroke's middle where what the buffers must explain, F_b [N], exceeds CONTACT_FORCE (or five
+    times its scatter in the middle half of the stroke, if larger). A stroke that never leaves
+    the free-travel line on one side is refused, naming it."""
+    lo, hi = float(np.min(z)), float(np.max(z))
+    mid = 0.5 * (lo + hi)
+    middle = np.abs(z - mid) < 0.25 * (hi - lo)
+    scatter = float(np.median(np.abs(F_b[middle] - np.median(F_b[middle])))) / 0.6745 if middle.any() else 0.0
+    loaded = np.abs(F_b) > max(CONTACT_FORCE, 5.0 * scatter)
+    below, above = loaded & (z < mid), loaded & (z > mid)
+    for side, found, reach in (("bottom", below, lo), ("top", above, hi)):
+        if not found.any():
+            raise IdentificationError(NAME, f"the strokes do not reach the {side} buffer: the load-cell force "
+                                      f"never leaves the free-travel line by {CONTACT_FORCE:g} N (z reaches "
+                                      f"{reach * 1e3:.1f} mm); check the buffer recordings")
+    return float(np.max(z[below])), float(np.min(z[above]))
+
 
 
 def _bootstrap(result, runs, data, prior, friction_samples, residual) -> np.ndarray:
@@ -83,26 +106,26 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     friction_samples = friction.samples if friction is not None else {}
     runs = recs.find("buffers", NAME)
     data = _buffer_data(runs, prior, [r.data["z"].to_numpy() for r in runs], [r.data["F"].to_numpy() for r in runs])
-    z_all = np.concatenate([d[0] for d in data])
-    if z_all.min() >= prior.d_d or z_all.max() <= prior.d_u:
-        raise IdentificationError(NAME, "the strokes do not reach both buffers (below d_d and above d_u "
-                                  "of the prior); check the buffer recordings")
+    d_d0, d_u0 = contact_points(np.concatenate([d[0] for d in data]), np.concatenate([d[1] for d in data]))
 
-    def make_params():
+    def make_params(d_d=d_d0, d_u=d_u0):
         pars = lmfit.Parameters()
         pars.add("k_d1", value=1e4, min=0.0, max=1e7)
         pars.add("k_d3", value=1e8, min=0.0, max=1e11)
         pars.add("k_u1", value=1e4, min=0.0, max=1e7)
         pars.add("k_u3", value=1e8, min=0.0, max=1e11)
-        pars.add("d_d", value=prior.d_d, min=prior.d_d - 0.03, max=prior.d_d + 0.03)
-        pars.add("d_u", value=prior.d_u, min=prior.d_u - 0.03, max=prior.d_u + 0.03)
+        pars.add("d_d", value=d_d, min=d_d0 - CONTACT_RANGE, max=d_d0 + CONTACT_RANGE)
+        pars.add("d_u", value=d_u, min=d_u0 - CONTACT_RANGE, max=d_u0 + CONTACT_RANGE)
         return pars
 
     def residual(pars, sets):
         v = [pars[n].value for n in NAMES]
         return np.concatenate([buffer_force(z, *v[:4], v[4], v[5]) - F_b for z, F_b, _ in sets])
 
-    result = lmfit.minimize(residual, make_params(), args=(data,), method="least_squares", x_scale="jac")
+    # the contact points make the objective non-convex: several starts about the data's own estimate
+    fits = [lmfit.minimize(residual, make_params(d_d0 + e, d_u0 - e), args=(data,), method="least_squares",
+                           x_scale="jac") for e in CONTACT_STARTS]
+    result = min(fits, key=lambda f: f.chisqr)
     values, errors = check_fit(NAME, result, NAMES)
     replicates = _bootstrap(result, runs, data, prior, friction_samples or {}, residual)
     spread = bootstrap_spread(replicates)

@@ -1,0 +1,55 @@
+"""No result depends on the arbitrary origin of the displacement channels (issue 12, item 4).
+
+A laboratory that gives z as a change from ride height, or from its transducer's own zero, places
+the whole campaign's z by an offset nobody knows. Shifting every z of a campaign by s must move
+the buffers' contact points d_d and d_u by exactly s and h0 (the air spring's height at z = 0)
+by -s/δ_as, and leave every other parameter within 0.1 % (the limit is the issue's).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import recordings
+import seat
+from identification import stages
+from pipeline.identify import identify
+from recordings.virtual_rig import RigConfig, Truth, record_runs
+
+SHIFT = 0.005  # m
+EXACT = 1e-7  # m: "exactly", far below a displacement transducer's 0.05 mm noise
+OTHERS = 1e-3  # relative: the issue's 0.1 %
+
+
+def _shifted(src, dst, shift: float):
+    dst.mkdir()
+    for path in sorted(src.glob("*.mcap")):
+        rec = recordings.read(path)
+        data = rec.data.copy()
+        if "z" in data:
+            data["z"] = data["z"] + shift
+        data.attrs["units"] = rec.units
+        recordings.write(dst / path.name, rec.meta, data)
+    return dst
+
+
+@pytest.fixture(scope="module")
+def identified(tmp_path_factory):
+    root = tmp_path_factory.mktemp("frames")
+    base = record_runs(root / "rec", Truth.from_modified(seat.modified()), RigConfig.noise_only(seed=2))
+    out = {}
+    for shift in (0.0, SHIFT, -SHIFT):
+        folder = base if shift == 0.0 else _shifted(base, root / f"rec{shift:+.3f}", shift)
+        out[shift] = identify(folder, root / f"out{shift:+.3f}", figures=False)[0]
+    return out
+
+
+@pytest.mark.parametrize("shift", [SHIFT, -SHIFT])
+def test_shifting_every_z_moves_only_the_contact_points_and_h0(identified, shift):
+    p, q = identified[0.0], identified[shift]
+    assert q.d_d - p.d_d == pytest.approx(shift, abs=EXACT)
+    assert q.d_u - p.d_u == pytest.approx(shift, abs=EXACT)
+    assert q.h0 - p.h0 == pytest.approx(-shift / p.delta_as, abs=EXACT)
+    for name in stages.determined():
+        if name not in ("d_d", "d_u", "h0"):
+            assert getattr(q, name) == pytest.approx(getattr(p, name), rel=OTHERS), name
