@@ -50,20 +50,46 @@ def _pressure_fit(base, h, p_meas, fs, A_ef, alpha_start, vary_alpha: bool):
     return lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
 
 
+def _effective_area(slow, p0: float):
+    """Eq. 3 in the air spring's own coordinate, p - p0 = (F - F_0)/A_ef, F_0 a load-cell offset,
+    fitted on the slow triangle. The force is the regressor: relative to its swing its noise is a
+    quarter of the pressure's, so the regression dilution of the slope stays below its error."""
+    area = lmfit.Model(lambda F, A_ef, F_0: (F - F_0) / A_ef, independent_vars=["F"])
+    gauge = slow.data["p_as"].to_numpy() - p0
+    F = slow.data["F"].to_numpy()
+    fit = area.fit(gauge, area.make_params(A_ef=dict(value=5e-3, min=1e-4, max=0.1), F_0=dict(value=0.0)), F=F)
+    return fit, gauge, F
+
+
+def _without_relaxation(recs: RecordingSet, slow, base: seat.SeatParameters) -> StageResult:
+    """A_ef alone, when the campaign has no relaxation test: α_as is then not determined."""
+    fit, gauge, F = _effective_area(slow, base.p0)
+    values, errors = check_fit(NAME, fit, ["A_ef"])
+
+    def plot(fig):
+        ax = fig.add_subplot(1, 1, 1)
+        ax.plot(slow.data["h_as"].to_numpy() * 1e3, F, ".", ms=1, label="measured")
+        ax.plot(slow.data["h_as"].to_numpy() * 1e3, values["A_ef"] * gauge + fit.params["F_0"].value, "-",
+                label="A_ef (p - p0) + F_0")
+        ax.set_xlabel("air-spring height h_as [mm]")
+        ax.set_ylabel("force F [N]")
+        ax.legend()
+
+    why = ("no air_spring_relaxation recording: the 1 mHz triangle is nearly isothermal and does not carry the "
+           f"heat transfer; α_as is the starting set's ({base.name})")
+    return StageResult(NAME, values, errors, f"effective area (eq. 3):\n{fit.fit_report()}",
+                       {"nrmse_force": nrmse(values["A_ef"] * gauge + fit.params["F_0"].value, F)}, [],
+                       plot=plot, not_determined={"alpha_as": (None, why)})
+
+
 def identify(recs: RecordingSet, start: Prior) -> StageResult:
     """A_ef from the slow triangle, α_as and the air mass from the relaxation."""
     base = start.parameters
     slow = recs.find("air_spring", NAME)[0]
+    if not recs.has("air_spring_relaxation"):
+        return _without_relaxation(recs, slow, base)
     relax = recs.find("air_spring_relaxation", NAME)[0]
-    p0 = base.p0
-    # eq. 3 in the air spring's own coordinate, p - p0 = (F - F_0)/A_ef, F_0 a load-cell offset. The
-    # force is the regressor: relative to its swing its noise is a quarter of the pressure's, so
-    # the regression dilution of the slope (σ²/variance of the regressor) stays below its error
-    area = lmfit.Model(lambda F, A_ef, F_0: (F - F_0) / A_ef, independent_vars=["F"])
-    gauge = slow.data["p_as"].to_numpy() - p0
-    F = slow.data["F"].to_numpy()
-    fit_area = area.fit(gauge, area.make_params(A_ef=dict(value=5e-3, min=1e-4, max=0.1), F_0=dict(value=0.0)),
-                        F=F)
+    fit_area, gauge, F = _effective_area(slow, base.p0)
     (values, errors) = check_fit(NAME, fit_area, ["A_ef"])
     A_ef = values["A_ef"]
 
@@ -141,6 +167,6 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
                        correlations=correlations(fit_relax, ["alpha_as", "air_mass"]), notes=notes, plot=plot)
 
 
-STAGE = Stage(NAME, "eqs. 3-6 (A_ef), eq. 4 (α_as), §3.4, Fig. 3",
-              {"air_spring": ("F", "p_as", "h_as"), "air_spring_relaxation": ("p_as", "h_as")}, ("A_ef", "alpha_as"),
-              identify, informative="nrmse_pressure_relaxation_hold")
+STAGE = Stage(NAME, "eqs. 3-6 (A_ef), eq. 4 (α_as), §3.4, Fig. 3", {"air_spring": ("F", "p_as", "h_as")},
+              ("A_ef", "alpha_as"), identify, informative="nrmse_pressure_relaxation_hold",
+              optional={"air_spring_relaxation": ("p_as", "h_as")})

@@ -39,6 +39,9 @@ class StageResult:
     plot: Callable[[object], None] | None = None  # draws measured against model on a matplotlib figure
     seconds: float = 0.0
     samples: dict[str, np.ndarray] = field(default_factory=dict)  # bootstrap replicates, where a stage has them
+    # parameters the stage declares but its recordings cannot determine: name -> (the value the
+    # seat then takes, or None to keep the prior's; where it comes from and why), said once
+    not_determined: dict[str, tuple[float | None, str]] = field(default_factory=dict)
 
 
 def nrmse(model: np.ndarray, measured: np.ndarray) -> float:
@@ -64,6 +67,10 @@ class RecordingSet:
             except RecordingError as exc:
                 raise IdentificationError("recordings", str(exc)) from None
         self.used: list[Path] = []
+
+    def has(self, test_kind: str) -> bool:
+        """Whether the folder holds a recording of ``test_kind``."""
+        return any(m.test_kind == test_kind for m in self.meta.values())
 
     def find(self, test_kind: str, stage: str, **meta: object) -> list[recordings.Recording]:
         """Every recording of ``test_kind`` whose metadata match ``meta``, ordered by run, read strictly."""

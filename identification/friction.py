@@ -18,7 +18,6 @@ import numpy as np
 
 import seat
 from identification.common import (
-    IdentificationError,
     RecordingSet,
     StageResult,
     bootstrap_spread,
@@ -39,8 +38,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     """``start.parameters`` carries the earlier stages' values (A_ef, δ_as, h0, d1-d3, δ_d)."""
     prior = start.parameters
     runs = recs.find("friction", NAME)
-    if len(runs) < 2:
-        raise IdentificationError(NAME, "needs both friction runs (two rates); found one")
+    rates = {round(cycle_frequency(r, "z"), 6) for r in runs}
+    shape = len(rates) > 1  # the loop's shape (β - γ) needs two rates; its size (k_ff, β + γ) one
     data = []
     for r in runs:
         fs = r.meta.sample_rate
@@ -51,7 +50,7 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     params = lmfit.Parameters()
     params.add("k_ff", value=1e5, min=1e3, max=1e7)
     params.add("s", value=3e3, min=10.0, max=1e6)  # β + γ
-    params.add("d", value=0.0, min=-1e6, max=1e6)  # β - γ
+    params.add("d", value=0.0, min=-1e6, max=1e6, vary=shape)  # β - γ
     params.add("beta", expr="(s + d) / 2")
     params.add("gamma", expr="(s - d) / 2")
 
@@ -64,7 +63,7 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         return np.concatenate([(load_cell_force(p, z, v, vs, pa, fs)[0] - F) / scale for z, v, vs, pa, F, fs in data])
 
     result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
-    check_fit(NAME, result, ["k_ff", "s", "d"], may_be_zero=("d",))
+    check_fit(NAME, result, ["k_ff", "s", "d"] if shape else ["k_ff", "s"], may_be_zero=("d",))
     replicates = _bootstrap(result, runs, data, candidate, scale)
     # bootstrap bias correction: the displacement's noise biases the loop's shape (γ by about one
     # σ); the replicates, analysed as the recording was, show the same bias, which is taken off
@@ -114,8 +113,15 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
              "correlations of the fitted parameters (k_ff, s = β+γ, d = β-γ): "
              + ", ".join(f"{a}-{b} {c:+.3f}" for (a, b), c in corr.items())]
     samples = {name: replicates[:, n] for n, name in enumerate(NAMES)}
+    not_determined = {}
+    if not shape:
+        why = (f"the friction runs have one rate ({next(iter(rates)):g} Hz), which determines the loop's size, "
+               f"k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N, not its shape (β − γ): β = γ = (β+γ)/2 assumed, "
+               "as Appendix A has them")
+        not_determined = {name: (values.pop(name), why) for name in ("beta", "gamma")}
+        errors = {k: v for k, v in errors.items() if k in values}  # the replicates keep β, γ for the buffers
     return StageResult(NAME, values, errors, lmfit.fit_report(result), goodness, [], correlations=corr,
-                       notes=notes, plot=plot, samples=samples)
+                       notes=notes, plot=plot, samples=samples, not_determined=not_determined)
 
 
 BOOTSTRAP = 20  # replicates of the parametric bootstrap behind the friction's standard errors

@@ -174,6 +174,9 @@ def _cmd_identify(args: argparse.Namespace) -> int:
         return 2
     for r in results:
         shown = ", ".join(f"{k} = {v:.5g} ± {r.stderr[k]:.2g}" for k, v in r.values.items())
+        if r.not_determined:
+            names = ", ".join(r.not_determined)
+            shown += ("; " if shown else "") + f"not determined: {names} ({next(iter(r.not_determined.values()))[1]})"
         print(f"{r.stage:10s} {r.seconds:6.2f} s  {shown}")
     print(f"{out}: parameters.toml, report.md, figures/ ({sum(r.seconds for r in results):.1f} s)")
     return 0

@@ -45,19 +45,27 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
     done: dict[str, StageResult] = {}
     for stage in registry.STAGES if stages is None else stages:
         used_before = len(recs.used)
+        missing = [kind for kind in stage.reads if not recs.has(kind)]
         with Timer() as timer:
-            try:
-                result = stage.identify(recs, Prior(prior, dict(done)))
-            except IdentificationError as exc:
-                exc.completed = list(results)  # the stages that ran, for the partial report
-                raise
-        if result.stage != stage.name or set(result.values) != set(stage.determines):
+            if missing:  # a test the campaign lacks disables only the parameters that need it
+                why = (f"no {missing[0]} recording in {recs.folder}: the stage did not run; the value is the "
+                       f"starting set's ({base.name})")
+                result = StageResult(stage.name, {}, {}, "", {}, [],
+                                     not_determined={n: (None, why) for n in stage.determines})
+            else:
+                try:
+                    result = stage.identify(recs, Prior(prior, dict(done)))
+                except IdentificationError as exc:
+                    exc.completed = list(results)  # the stages that ran, for the partial report
+                    raise
+        if result.stage != stage.name or set(result.values) | set(result.not_determined) != set(stage.determines):
             raise RuntimeError(f"stage {stage.name} returned {sorted(result.values)} as stage {result.stage!r}; "
                                f"it declares {list(stage.determines)}")
         result.seconds = timer.seconds
         result.inputs = recs.used[used_before:]
         try:
-            prior = prior.replace(**result.values)
+            assumed = {n: v for n, (v, _) in result.not_determined.items() if v is not None}
+            prior = prior.replace(**result.values, **assumed)
         except seat.ParameterError as exc:
             raise IdentificationError(result.stage, f"identified an unphysical set ({exc})") from None
         results.append(result)
@@ -78,6 +86,10 @@ def _version() -> str:
         return line.split("=")[1].strip().strip('"')
 
 
+def _toml_string(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
 def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[Stage] | None = None) -> str:
     """The identified parameter file (read back by ``seat.load``)."""
     units = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
@@ -94,9 +106,11 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
         lines.append(f'{name} = {{ value = {r.values[name]!r}, stderr = {r.stderr[name]!r}, stage = "{r.stage}" }}')
     lines += ["", "[not_identified]  # value and where it comes from"]
     sources = not_identified(registry.STAGES if stages is None else stages)
+    sources |= {n: f"not determined by stage {r.stage}: {why}"
+                for r in results for n, (_, why) in r.not_determined.items()}
     for name in NUMERIC:
         if name not in stage_of:
-            lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = "{sources[name]}" }}')
+            lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = {_toml_string(sources[name])} }}')
     lines += ["", "[provenance]", f'package = "seat-rig {_version()}"', "inputs = ["]
     for path in sorted({path for r in results for path in r.inputs}):
         lines.append(f'  {{ file = "{path.name}", sha256 = "{_sha256(path)}" }},')
@@ -127,8 +141,15 @@ def report_md(p: SeatParameters, results: list[StageResult], recordings_dir: Pat
            f"Recordings: `{recordings_dir}`. Stages in order, {total:.1f} s in all. Values in SI; ± is one "
            "standard error from the fit's covariance.", ""]
     for r in results:
-        out += [f"## {r.stage} ({r.seconds:.2f} s)", "", "| parameter | value | standard error | relative |",
-                "|---|---|---|---|"]
+        out += [f"## {r.stage} ({r.seconds:.2f} s)", ""]
+        for name, (value, why) in r.not_determined.items():
+            shown = getattr(p, name) if value is None else value
+            out.append(f"- **{name} not determined** ({shown:.6g}): {why}")
+        if r.not_determined:
+            out.append("")
+        if not r.values:
+            continue
+        out += ["| parameter | value | standard error | relative |", "|---|---|---|---|"]
         for name, value in r.values.items():
             err = r.stderr[name]
             rel = f"{err / abs(value):.2e}" if value else "–"

@@ -125,29 +125,23 @@ def _expect_failure(folder: Path, out: Path, *fragments: str) -> None:
     assert (out / "failed.txt").read_text().strip() in lines[0]
 
 
-def test_missing_recording_fails_naming_the_stage(ideal_run, tmp_path):
-    folder = _copy(ideal_run[0], tmp_path / "rec")
-    (folder / "friction_0.1Hz.mcap").unlink()
-    out = tmp_path / "out"
-    (out).mkdir()
-    (out / "parameters.toml").write_text("# an earlier result\n")
-    _expect_failure(folder, out, "stage friction", "needs both friction runs")
-    assert (tmp_path / "out.previous" / "parameters.toml").read_text() == "# an earlier result\n"
-    # a partial report: the stages that ran before the failure, their figures, and the failure
-    report = (out / "report.md").read_text()
-    assert report.startswith("# Identification report (partial: a stage failed)")
-    assert all(f"## {s} (" in report for s in ("geometry", "air_spring", "damper")) and "## friction (" not in report
-    assert "## Failed" in report and "needs both friction runs" in report
-    assert (out / "figures" / "damper.png").exists() and not (out / "figures" / "friction.png").exists()
-
-
 def test_wrong_recording_fails_naming_the_stage(ideal_run, tmp_path):
     folder = _copy(ideal_run[0], tmp_path / "rec")
     rec = recordings.read(folder / "damper_25mm.mcap")
     data = rec.data.drop(columns=["F_d"])
     data.attrs["units"] = {k: v for k, v in rec.units.items() if k != "F_d"}
     recordings.write(folder / "damper_25mm.mcap", rec.meta, data, overwrite=True)
-    _expect_failure(folder, tmp_path / "out", "stage damper", "channel 'F_d' required by a damper test is missing")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "parameters.toml").write_text("# an earlier result\n")
+    _expect_failure(folder, out, "stage damper", "channel 'F_d' required by a damper test is missing")
+    assert (tmp_path / "out.previous" / "parameters.toml").read_text() == "# an earlier result\n"
+    # a partial report: the stages that ran before the failure, their figures, and the failure
+    report = (out / "report.md").read_text()
+    assert report.startswith("# Identification report (partial: a stage failed)")
+    assert all(f"## {s} (" in report for s in ("geometry", "air_spring")) and "## damper (" not in report
+    assert "## Failed" in report and "channel 'F_d' required" in report
+    assert (out / "figures" / "air_spring.png").exists() and not (out / "figures" / "damper.png").exists()
 
 
 def test_fit_on_a_bound_fails(ideal_run, tmp_path):
@@ -209,3 +203,27 @@ def test_a_seat_never_seen_through_import_csv(tmp_path):
     p = identify(rec_dir, tmp_path / "out", figures=False)[0]
     for name in IDENTIFIED:
         assert getattr(p, name) == pytest.approx(getattr(truth, name), rel=LOOSE.get(name, 0.02)), name
+
+
+def test_a_campaign_with_fewer_tests_identifies_what_it_determines(ideal_run, tmp_path):
+    """No relaxation test, one friction rate, no throttle test: α_as, the loop's shape and C, b are
+    said not determined, once each, with where their values come from; nothing else is blocked."""
+    folder = _copy(ideal_run[0], tmp_path / "rec")
+    for name in ("air_spring_relaxation", "friction_0.1Hz", "throttle"):
+        (folder / f"{name}.mcap").unlink()
+    done = run_pipeline("identify", "--recordings", folder, "--out", tmp_path / "out")
+    assert done.returncode == 0, done.stderr
+    table = tomllib.loads((tmp_path / "out" / "parameters.toml").read_text())
+    absent = {"alpha_as", "beta", "gamma", "C", "b"}
+    assert set(table["identified"]) == set(IDENTIFIED) - absent
+    sources = {k: v["source"] for k, v in table["not_identified"].items()}
+    assert "no air_spring_relaxation recording" in sources["alpha_as"]
+    assert "one rate" in sources["beta"] and "β = γ" in sources["gamma"]
+    assert "no throttle recording" in sources["C"] and "no throttle recording" in sources["b"]
+    p, truth = seat.load(tmp_path / "out" / "parameters.toml"), seat.modified()
+    assert p.beta == p.gamma and p.friction_saturation == pytest.approx(truth.friction_saturation, rel=0.01)
+    for name in set(IDENTIFIED) - absent:
+        assert getattr(p, name) == pytest.approx(getattr(truth, name), rel=LOOSE.get(name, 0.02)), name
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert report.count("**alpha_as not determined**") == 1 and "## throttle (" in report
+    assert "not determined: C, b (no throttle recording" in done.stdout

@@ -46,11 +46,13 @@ def test_table1_regression_on_inputs_the_rig_never_used():
             s.append(seat_factor(acc, out["x_ddot"].to_numpy(), FS))
             d.append(peak_to_peak(out["z"]))
         found[exc] = (float(np.mean(s)), float(np.mean(d)))
-    for c in checks.table1_regression(found):
-        assert c.passed, c.line()
+    verdicts = checks.table1_regression(found)
+    assert [c.name for c in verdicts if not c.applicable] == ["Table 1 WNP regression"]  # no WNP runs given
+    for c in verdicts:
+        assert c.passed or not c.applicable, c.line()
     # and the check does fail: a SEAT 10 % off the paper's
     off = checks.table1_regression({"EM3": (PAPER["EM3"][0] * 1.1, PAPER["EM3"][1] * 1e-3)})
-    assert [c.passed for c in off] == [False, True]
+    assert [c.passed for c in off if c.applicable] == [False, True]
 
 
 @pytest.fixture(scope="module")
