@@ -30,7 +30,7 @@ from pipeline.outputs import publish, staging
 from pipeline.validation_figures import figures
 from recordings import catalogue
 from recordings.campaign import PAPER, Campaign, from_conditions
-from recordings.excitation import CLASSES
+from recordings.excitation import CLASSES, InputClass
 from validation import checks as vchecks
 from validation.damping import Resonance, damping_test
 from validation.exposure import ACTION_VALUE, LIMIT_VALUE, a8, time_to_reach
@@ -126,7 +126,8 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     p = seat.load(parameters)
     shaker, damping = _recordings(recordings_dir)
     with Timer() as t:
-        runs = [compare(path, p) for path in shaker]
+        classes = (campaign or PAPER).input_classes
+        runs = [compare(path, p, classes) for path in shaker]
     seconds["shaker runs"] = t.seconds
     campaign = campaign or _campaign_of(runs)
     ref = campaign.reference
@@ -160,10 +161,10 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
 # --- what it writes ----------------------------------------------------------------------------
 
 
-def intended_a_w(excitation: str) -> float:
+def intended_a_w(excitation: str, classes: dict[str, InputClass] = CLASSES) -> float:
     """Wk-weighted r.m.s. [m/s²] of the class's target PSD (ISO 10326-1's intended input a*_wP)."""
     f = np.linspace(0.05, 60.0, 200_001)
-    return float(np.sqrt(np.trapezoid(CLASSES[excitation].psd(f) * np.abs(wk(f)) ** 2, f)))
+    return float(np.sqrt(np.trapezoid(classes[excitation].psd(f) * np.abs(wk(f)) ** 2, f)))
 
 
 def conditions_csv(v: Validation) -> str:
@@ -238,9 +239,10 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
             "| seat | load [kg] | class | a*_wP [m/s²] | SEAT (meas) | a*_wS [m/s²] | A(8) [m/s²] | to action | "
             "to limit |", "|---|---|---|---|---|---|---|---|---|"]
     for c in v.conditions:
-        if c.excitation not in CLASSES:
+        classes = v.campaign.input_classes
+        if c.excitation not in classes:
             continue
-        a_wp = intended_a_w(c.excitation)
+        a_wp = intended_a_w(c.excitation, classes)
         s = c.mean("seat", "measured").mean
         a_ws = s * a_wp
         out.append(f"| {c.seat} | {c.load:g} | {c.excitation} | {a_wp:.3f} | {s:.3f} | {a_ws:.3f} | "

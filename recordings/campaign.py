@@ -10,11 +10,12 @@ other loads or seats needs no code.
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from recordings.excitation import CLASSES, InputClass, declared_class
 from recordings.format import RecordingError
 
 
@@ -50,6 +51,12 @@ class Campaign:
     shaker_fs: float  # Hz
     reference: Reference
     comparison: Comparison | None
+    classes: dict[str, InputClass] = field(default_factory=dict)  # the campaign's own excitations
+
+    @property
+    def input_classes(self) -> dict[str, InputClass]:
+        """Every excitation the campaign's runs may name: ISO 7096's, the paper's WNP and its own."""
+        return CLASSES | self.classes
 
 
 def _floats(table: dict[str, Any], key: str, origin: str) -> tuple[float, ...]:
@@ -83,7 +90,7 @@ def _name(table: dict[str, Any], key: str, origin: str) -> str:
 
 def parse(table: dict[str, Any], origin: str) -> Campaign:
     """A campaign from its TOML tables; a missing or wrong entry is a one-line error naming it."""
-    unknown = set(table) - {"campaign", "reference", "comparison"}
+    unknown = set(table) - {"campaign", "reference", "comparison", "excitations"}
     if unknown:
         raise RecordingError(f"{origin}: unknown section [{sorted(unknown)[0]}]")
     c, r = table.get("campaign", {}), table.get("reference", {})
@@ -99,10 +106,16 @@ def parse(table: dict[str, Any], origin: str) -> Campaign:
             raise RecordingError(f"{cmp}: band_hz must be [low, high] with low < high, got {list(band)}")
         comparison = Comparison(_name(k, "baseline", cmp), _name(k, "candidate", cmp), _floats(k, "loads_kg", cmp),
                                 _strings(k, "excitations", cmp), (band[0], band[1]))
+    classes = {name: declared_class(name, spec, origin) for name, spec in table.get("excitations", {}).items()}
+    excitations = _strings(c, "excitations", where)
+    unknown_exc = [e for e in excitations if e not in CLASSES and e not in classes]
+    if unknown_exc:
+        raise RecordingError(f"{where}: excitation {unknown_exc[0]!r} is neither a class of ISO 7096 nor the paper's "
+                             f"WNP; declare it as [excitations.{unknown_exc[0]}]")
     return Campaign(_name(c, "name", where), _strings(c, "seats", where), _floats(c, "loads_kg", where),
-                    _strings(c, "excitations", where), runs, _number(c, "shaker_duration_s", where),
+                    excitations, runs, _number(c, "shaker_duration_s", where),
                     _number(c, "shaker_fs_hz", where), Reference(_name(r, "seat", ref), _number(r, "load_kg", ref)),
-                    comparison)
+                    comparison, classes)
 
 
 def load(path: Path | str) -> Campaign:

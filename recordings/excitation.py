@@ -87,6 +87,40 @@ def _level_for_rms(c: InputClass) -> InputClass:
 CLASSES["WNP"] = _level_for_rms(CLASSES["WNP"])
 
 
+def declared_class(name: str, spec: dict, origin: str) -> InputClass:
+    """A laboratory's own excitation from its campaign file: ``like`` (a class whose shape it
+    takes, default WNP) with any of ``hp_order``, ``hp_hz``, ``lp_order``, ``lp_hz`` (Butterworth
+    edges of a flat acceleration spectrum), ``band_hz`` and ``rms`` [m/s² over the band] changed;
+    its level follows from its r.m.s. over its band."""
+    where = f"{origin} [excitations.{name}]"
+    known = {"like", "hp_order", "hp_hz", "lp_order", "lp_hz", "band_hz", "rms"}
+    extra = sorted(set(spec) - known)
+    if extra:
+        raise RecordingError(f"{where}: unknown key {extra[0]!r} (known: {', '.join(sorted(known))})")
+    like = spec.get("like", "WNP")
+    if like not in CLASSES:
+        raise RecordingError(f"{where}: like = {like!r} is not a class (known: {', '.join(CLASSES)})")
+    base = CLASSES[like]
+    values = {"hp_order": base.hp_order, "hp_hz": base.hp_hz, "lp_order": base.lp_order, "lp_hz": base.lp_hz,
+              "rms": base.rms}
+    for key in values:
+        if key in spec:
+            v = spec[key]
+            order = key.endswith("order")
+            ok = (v in _BUTTER_Q or v == 1) if order else (isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                            and v > 0)
+            if not ok:
+                what = "an order of 1, 2, 4 or 8" if order else "a positive number"
+                raise RecordingError(f"{where}: {key} = {v!r} is not {what}")
+            values[key] = int(v) if order else float(v)
+    band = spec.get("band_hz", list(base.band))
+    if not (isinstance(band, list) and len(band) == 2 and all(isinstance(b, (int, float)) and b > 0 for b in band)
+            and band[0] < band[1]):
+        raise RecordingError(f"{where}: band_hz = {band!r}: write [low, high] in Hz, low < high")
+    return _level_for_rms(InputClass(name, values["hp_order"], values["hp_hz"], values["lp_order"], values["lp_hz"],
+                                     1.0, values["rms"], (float(band[0]), float(band[1]))))
+
+
 def input_class(name: str) -> InputClass:
     """The class ``name`` (EM1-EM9 or WNP)."""
     if name not in CLASSES:

@@ -49,13 +49,15 @@ class RigConfig:
     loads: tuple[float, ...] = PAPER.loads  # kg; characterisation at the first
     excitations: tuple[str, ...] = PAPER.excitations
     buffer_force_limit: float = 2000.0  # N, the deeper buffer stroke's end points
+    excitation_classes: tuple[excitation.InputClass, ...] = ()  # a campaign's own excitations
 
     @classmethod
     def for_campaign(cls, campaign: Campaign, **changes) -> RigConfig:
         """The rig playing ``campaign``'s seats, loads, excitations and runs."""
         return replace(cls(), shaker_duration=campaign.shaker_duration, shaker_fs=campaign.shaker_fs,
                        runs_per_condition=campaign.runs_per_condition, seats=campaign.seats, loads=campaign.loads,
-                       excitations=campaign.excitations, **changes)
+                       excitations=campaign.excitations, excitation_classes=tuple(campaign.classes.values()),
+                       **changes)
 
     @classmethod
     def ideal(cls, **changes) -> RigConfig:
@@ -73,6 +75,8 @@ class RigConfig:
         """The configuration as plain data (for the manifest and the rig.toml attachment)."""
         d = asdict(self)
         d["format_version"] = FORMAT_VERSION
+        if not self.excitation_classes:
+            del d["excitation_classes"]  # the paper's campaign: the manifest as before
         d["wnp_rms"] = excitation.WNP_RMS  # recordings made at another WNP level are other recordings
         return d
 
@@ -299,7 +303,9 @@ def _shake(p: seat.SeatParameters, acc: np.ndarray, load: float, rate: float,
 
 
 def _shaker(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> dict[str, np.ndarray]:
-    acc = excitation.synthesise(run.excitation, run.figures["duration_s"], rate, int(rng.integers(2**31)))
+    declared = {c.name: c for c in config.excitation_classes}
+    acc = excitation.synthesise(declared.get(run.excitation, run.excitation), run.figures["duration_s"], rate,
+                                int(rng.integers(2**31)))
     return _shake(truth.of(run.seat), acc, run.load, rate, config)
 
 

@@ -237,3 +237,46 @@ def test_recordings_without_a_campaign_file_make_their_own_and_conditions_not_ru
     assert "FAIL" not in checks_txt and "pass   loads, EM3 80 kg: modified transmits less below 4 Hz" in checks_txt
     assert (tmp_path / "val" / "figures" / "fig7_conventional_80kg.png").exists()
     assert "not applicable" in done.stdout
+
+
+OWN_WNP = (LAB_CAMPAIGN.replace('excitations = ["EM3"]', 'excitations = ["WNP_lab"]')
+           .replace("shaker_duration_s = 30.0", "shaker_duration_s = 90.0") + """
+[excitations.WNP_lab]
+like = "WNP"
+rms = 2.0
+band_hz = [1.0, 12.5]
+""")
+
+
+def test_a_campaign_declares_its_own_excitation_and_conformance_follows_it(tmp_path):
+    """A lab's WNP at 2.0 m/s² over 1-12.5 Hz (the paper's is calibrated to 2.745 m/s² over
+    0.89-17.78 Hz): the rig plays it, the input class check is made against what was declared and
+    passes, and exposure uses the declared spectrum."""
+    (tmp_path / "lab.toml").write_text(OWN_WNP)
+    lab = campaign.load(tmp_path / "lab.toml")
+    declared = lab.classes["WNP_lab"]
+    assert declared.rms == 2.0 and declared.band == (1.0, 12.5)
+    rec = record_runs(tmp_path / "rec", Truth.from_modified(seat.modified()), RigConfig.for_campaign(lab, seed=6),
+                      ("shaker",))
+    seat.save(seat.modified(), tmp_path / "p.toml")
+    v = run(rec, tmp_path / "p.toml", samples=0, campaign=lab)
+    classes = [c for c in v.checks if c.name.startswith("input class")]
+    assert len(classes) == 2 and all(c.passed for c in classes), [c.line() for c in classes]
+    # the same runs against the paper's WNP level would not conform: the declaration is what is checked
+    from recordings.excitation import CLASSES, band_rms
+    a_p = v.runs[0].signals["a_platform"]
+    assert band_rms(a_p, 500.0, declared.band) == pytest.approx(2.0, rel=0.05)
+    assert abs(band_rms(a_p, 500.0, CLASSES["WNP"].band) / CLASSES["WNP"].rms - 1) > 0.05
+    from pipeline.validate import intended_a_w
+    assert intended_a_w("WNP_lab", lab.input_classes) < intended_a_w("WNP")
+
+
+def test_an_undeclared_excitation_in_a_campaign_is_one_line(tmp_path):
+    path = tmp_path / "lab.toml"
+    path.write_text(LAB_CAMPAIGN.replace('excitations = ["EM3"]\nruns_per_condition',
+                                         'excitations = ["WNP_lab"]\nruns_per_condition'))
+    done = cli("validate", "--recordings", str(tmp_path), "--parameters", str(tmp_path / "none.toml"),
+               "--campaign", str(path), "--out", str(tmp_path / "v"))
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert "excitation 'WNP_lab' is neither a class of ISO 7096 nor the paper's WNP; declare it as " \
+           "[excitations.WNP_lab]" in done.stderr

@@ -118,8 +118,8 @@ def iso_10326(conds: list[Condition]) -> list[Check]:
         unknown = [r.path.name for r in c.runs if r.conformance is None]
         worst = max((r.conformance.worst_psd_deviation for r in c.runs if r.conformance), default=float("nan"))
         if unknown and not bad:
-            out.append(Check.not_applicable(f"input class, {name}", f"{c.excitation!r} is not a class of ISO 7096 "
-                                            "(EM1-EM9) or the paper's WNP; its input was not checked"))
+            why = next(r.unchecked for r in c.runs if r.conformance is None)
+            out.append(Check.not_applicable(f"input class, {name}", f"not checked: {why}"))
             continue
         detail = (f"worst PSD deviation {worst:.1%} of the peak (limit 10 %)" if not bad
                   else "; ".join(bad))

@@ -18,7 +18,7 @@ import pandas as pd
 import recordings
 import seat
 from recordings import catalogue
-from recordings.excitation import Conformance, conformance
+from recordings.excitation import CLASSES, Conformance, InputClass, conformance
 from validation.metrics import (
     Transmissibility,
     peak_to_peak,
@@ -78,9 +78,10 @@ class RunComparison:
     meta: recordings.TestMeta
     measured: Quantities
     simulated: Quantities
-    conformance: Conformance | None  # None when the excitation is not a known class
+    conformance: Conformance | None  # None when the input could not be checked against its class
     t: np.ndarray  # s
     signals: dict[str, np.ndarray]  # a_platform, a_seat, z measured; a_seat_sim, z_sim simulated
+    unchecked: str = ""  # why the input was not checked against its class
 
     @property
     def seat_error(self) -> float:
@@ -114,8 +115,9 @@ def simulate_run(p: seat.SeatParameters, platform_acc: np.ndarray, fs: float, lo
     return out["x_ddot"].to_numpy(), out["z"].to_numpy()
 
 
-def compare(path: Path, p: seat.SeatParameters) -> RunComparison:
-    """Measured against simulated for the shaker recording at ``path``."""
+def compare(path: Path, p: seat.SeatParameters, classes: dict[str, InputClass] = CLASSES) -> RunComparison:
+    """Measured against simulated for the shaker recording at ``path``; its input checked against
+    its excitation's class in ``classes`` (ISO 7096's and WNP, and a campaign's own)."""
     try:
         rec = recordings.read(path)
     except recordings.RecordingError as exc:
@@ -131,12 +133,17 @@ def compare(path: Path, p: seat.SeatParameters) -> RunComparison:
         a_sim, z_sim = simulate_run(seat_for(p, rec.meta), a_p, fs, load)
     except (seat.InputError, seat.ParameterError) as exc:
         raise ValidationError(STAGE, f"{path}: {exc}") from None
-    try:
-        check = conformance(a_p, fs, rec.meta.excitation) if rec.meta.excitation else None
-    except recordings.RecordingError:
-        check = None
+    exc, check, unchecked = rec.meta.excitation, None, ""
+    if exc not in classes:
+        unchecked = (f"{exc!r} is not a class of ISO 7096, the paper's WNP or the campaign's own excitations"
+                     if exc else "the recording names no excitation")
+    else:
+        try:
+            check = conformance(a_p, fs, classes[exc])
+        except recordings.RecordingError as error:
+            unchecked = str(error)
     measured = quantities(a_p, a_s, z, fs)
     simulated = quantities(a_p, a_sim, z_sim, fs, measured.a_w_platform)
     return RunComparison(path, rec.meta, measured, simulated, check,
                          rec.data.index.to_numpy(),
-                         {"a_platform": a_p, "a_seat": a_s, "z": z, "a_seat_sim": a_sim, "z_sim": z_sim})
+                         {"a_platform": a_p, "a_seat": a_s, "z": z, "a_seat_sim": a_sim, "z_sim": z_sim}, unchecked)
