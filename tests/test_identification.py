@@ -146,6 +146,9 @@ def test_wrong_recording_fails_naming_the_stage(ideal_run, tmp_path):
 
 def test_fit_on_a_bound_fails(ideal_run, tmp_path):
     folder = _copy(ideal_run[0], tmp_path / "rec")
+    for path in folder.glob("*.mcap"):  # the throttle test alone: the other stages do not run
+        if path.name != "throttle.mcap":
+            path.unlink()
     rec = recordings.read(folder / "throttle.mcap")
     data = rec.data.copy()
     data["mdot"] = np.where(data["p_add"] < data["p_as"], -1e-9, 0.0)  # a throttle that barely flows
