@@ -33,7 +33,7 @@ coverage: $(STAMP)
 
 # every test of the paper on the virtual rig (kept when already made with the same seed and truth)
 recordings: $(STAMP)
-	$(BIN)/python -m pipeline recordings --out $(RIG_RECORDINGS) --seed $(SEED) $(if $(TRUTH),--truth $(TRUTH))
+	$(BIN)/python -m pipeline recordings --out $(RIG_RECORDINGS) --seed $(SEED) $(if $(TRUTH),--truth $(TRUTH)) $(if $(CAMPAIGN),--campaign $(CAMPAIGN))
 
 # RECORDINGS=dir identifies a laboratory's own recordings; by default the virtual rig's (made first)
 identify: $(STAMP) $(if $(RECORDINGS),,recordings)

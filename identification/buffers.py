@@ -60,8 +60,9 @@ def contact_points(z: np.ndarray, F_b: np.ndarray) -> tuple[float, float]:
     lo, hi = float(np.min(z)), float(np.max(z))
     mid = 0.5 * (lo + hi)
     middle = np.abs(z - mid) < 0.25 * (hi - lo)
-    scatter = float(np.median(np.abs(F_b[middle] - np.median(F_b[middle])))) / 0.6745 if middle.any() else 0.0
-    loaded = np.abs(F_b) > max(CONTACT_FORCE, 5.0 * scatter)
+    level = float(np.median(F_b[middle])) if middle.any() else 0.0  # a load-cell offset the free travel shows
+    scatter = float(np.median(np.abs(F_b[middle] - level))) / 0.6745 if middle.any() else 0.0
+    loaded = np.abs(F_b - level) > max(CONTACT_FORCE, 5.0 * scatter)
     below, above = loaded & (z < mid), loaded & (z > mid)
     for side, found, reach in (("bottom", below, lo), ("top", above, hi)):
         if not found.any():

@@ -32,14 +32,15 @@ from seat.parameters import BOUC_WEN
 
 NAME = "friction"
 NAMES = ("k_ff", "beta", "gamma")
+DISTINCT_RATES = 2.0  # runs whose cycle rates differ by less than this factor count as one rate
 
 
 def identify(recs: RecordingSet, start: Prior) -> StageResult:
     """``start.parameters`` carries the earlier stages' values (A_ef, δ_as, h0, d1-d3, δ_d)."""
     prior = start.parameters
     runs = recs.find("friction", NAME)
-    rates = {round(cycle_frequency(r, "z"), 6) for r in runs}
-    shape = len(rates) > 1  # the loop's shape (β - γ) needs two rates; its size (k_ff, β + γ) one
+    rates = sorted(cycle_frequency(r, "z") for r in runs)
+    shape = rates[-1] > DISTINCT_RATES * rates[0]  # the loop's shape (β - γ) needs two rates; its size one
     data = []
     for r in runs:
         fs = r.meta.sample_rate
@@ -115,7 +116,7 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     samples = {name: replicates[:, n] for n, name in enumerate(NAMES)}
     not_determined = {}
     if not shape:
-        why = (f"the friction runs have one rate ({next(iter(rates)):g} Hz), which determines the loop's size, "
+        why = (f"the friction runs have one rate ({rates[0]:.3g} Hz), which determines the loop's size, "
                f"k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N, not its shape (β − γ): β = γ = (β+γ)/2 assumed, "
                "as Appendix A has them")
         not_determined = {name: (values.pop(name), why) for name in ("beta", "gamma")}

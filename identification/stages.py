@@ -24,9 +24,10 @@ def check(stage: Stage, before: list[Stage]) -> None:
     for kind, channels in (*stage.reads.items(), *stage.optional.items()):
         if kind not in catalogue.KINDS:
             raise ValueError(f"stage {stage.name}: reads unknown test kind {kind!r}")
-        extra = set(channels) - set(catalogue.KINDS[kind].channels)
+        # a stage may count only on a kind's required channels (a recording need not carry the optional)
+        extra = set(channels) - set(catalogue.KINDS[kind].required)
         if extra:
-            raise ValueError(f"stage {stage.name}: a {kind} test carries no channel {sorted(extra)[0]!r}")
+            raise ValueError(f"stage {stage.name}: a {kind} test need not carry channel {sorted(extra)[0]!r}")
     taken = {name: s.name for s in before for name in s.determines}
     for name in stage.determines:
         if name not in NUMERIC:

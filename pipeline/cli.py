@@ -14,6 +14,7 @@ from pathlib import Path
 import seat
 from recordings import RecordingError
 from seat.parameters import UNITS, dumps
+from seat.units import UnitError
 
 DEFAULT_RECORDINGS = Path("data/recordings")
 
@@ -73,9 +74,11 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from recordings.check import check
 
     status = 0
+    given = _campaign(args.campaign)
+    classes = given.input_classes if given is not None else None
     for path in args.files:
         try:
-            report = check(read(path, strict=False), path)
+            report = check(read(path, strict=False), path, classes)
         except RecordingError as exc:
             print(f"error: {exc}", file=sys.stderr)
             status = 2
@@ -199,9 +202,25 @@ def _stale(parameters: Path, folder: Path) -> str:
     if not parameters.exists():
         return f"{parameters} does not exist"
     try:
-        inputs = tomllib.loads(parameters.read_text(encoding="utf-8"))["provenance"]["inputs"]
+        provenance = tomllib.loads(parameters.read_text(encoding="utf-8"))["provenance"]
+        inputs = provenance["inputs"]
     except (tomllib.TOMLDecodeError, KeyError) as exc:
         return f"{parameters} has no provenance ({exc})"
+    try:
+        seat.load(parameters)
+    except seat.ParameterError as exc:
+        return f"{parameters} cannot be read ({exc})"
+    if "characterisation" in provenance:
+        from identification.common import IdentificationError, RecordingSet
+        from pipeline.identify import characterisation_files
+
+        try:
+            now = characterisation_files(RecordingSet(folder))
+        except IdentificationError:
+            now = []
+        added = sorted(set(now) - set(provenance["characterisation"]))
+        if added:
+            return f"{added[0]} is in {folder} but was not there when {parameters} was identified"
     for item in inputs:
         path = folder / item["file"]
         if not path.exists():
@@ -339,6 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("check", help="describe recordings and list every problem found")
     check.add_argument("files", nargs="+")
+    check.add_argument("--campaign", help="campaign file whose own excitations the shaker runs may name")
     check.set_defaults(func=_cmd_check)
 
     rec = sub.add_parser("recordings", help="record every test of the paper on the virtual rig")
@@ -441,6 +461,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (seat.ParameterError, seat.InputError, RecordingError) as exc:
+    except (seat.ParameterError, seat.InputError, RecordingError, UnitError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -9,9 +9,11 @@ stages accept: every value in SI, each identified value with its standard error 
 other value with its source, and provenance), ``covariance.csv`` (the values'
 covariance, block-diagonal by stage), ``report.md`` and one figure per stage. The folder
 is written under a temporary name and renamed when every stage has succeeded; an earlier result
-is kept as ``<out>.previous``. A stage that fails stops the run with one line naming it; the
-folder then holds only ``failed.txt`` with that line (the earlier result moved to
-``<out>.previous``), so nothing in it looks like a complete identification.
+is kept as ``<out>.previous``. A stage whose test kind the folder lacks does not run; its
+parameters are listed as not determined, with where their values come from. A stage that fails
+stops the run with one line naming it; the folder then holds ``failed.txt`` with that line and a
+partial ``report.md`` (the stages that ran and their figures), but no parameter file (the earlier
+result moved to ``<out>.previous``), so nothing in it looks like a complete identification.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from identification import stages as registry
 from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
 from identification.stage import Prior, Stage
 from pipeline.outputs import keep_previous, publish, staging
+from recordings import catalogue
 from seat.parameters import NUMERIC, SOURCES, SeatParameters, bouc_wen_comment
 
 
@@ -70,6 +73,10 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
             raise IdentificationError(result.stage, f"identified an unphysical set ({exc})") from None
         results.append(result)
         done[result.stage] = result
+    if not any(r.values for r in results):
+        raise IdentificationError("recordings", f"no characterisation recording in {recs.folder} that a stage can "
+                                  f"use (test kinds: {', '.join(catalogue.kinds_for(catalogue.CHARACTERISATION))}); "
+                                  "nothing to identify")
     return prior.replace(name="identified"), results
 
 
@@ -86,11 +93,18 @@ def _version() -> str:
         return line.split("=")[1].strip().strip('"')
 
 
+def characterisation_files(recs: RecordingSet) -> list[str]:
+    """The names of the folder's recordings of characterisation kinds (what identification may read)."""
+    kinds = catalogue.kinds_for(catalogue.CHARACTERISATION)
+    return sorted(path.name for path, meta in recs.meta.items() if meta.test_kind in kinds)
+
+
 def _toml_string(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[Stage] | None = None) -> str:
+def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[Stage] | None = None,
+                    characterisation: list[str] | None = None) -> str:
     """The identified parameter file (read back by ``seat.load``)."""
     units = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
     stage_of = {name: r for r in results for name in r.values}
@@ -115,6 +129,8 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
     for path in sorted({path for r in results for path in r.inputs}):
         lines.append(f'  {{ file = "{path.name}", sha256 = "{_sha256(path)}" }},')
     lines += ["]", "stage_seconds = { " + ", ".join(f"{r.stage} = {r.seconds:.3f}" for r in results) + " }"]
+    if characterisation is not None:  # every characterisation recording the folder held, read or not
+        lines.append("characterisation = [" + ", ".join(f'"{n}"' for n in characterisation) + "]")
     return "\n".join(lines) + "\n"
 
 
@@ -204,7 +220,8 @@ def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParamete
                 _figures(completed, out / "figures")
         raise
     tmp = staging(out)
-    (tmp / "parameters.toml").write_text(parameters_toml(p, results, stages), encoding="utf-8")
+    (tmp / "parameters.toml").write_text(parameters_toml(p, results, stages, characterisation_files(recs)),
+                                         encoding="utf-8")
     (tmp / "covariance.csv").write_text(covariance_csv(results), encoding="utf-8")
     (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")
     if figures:

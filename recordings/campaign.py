@@ -4,7 +4,8 @@ validation's tables, checks and figures are drawn for.
 The paper's campaign ships as ``recordings/data/campaign_paper.toml``; a laboratory's is a file of
 the same form. The virtual rig plays it (:class:`recordings.virtual_rig.RigConfig`), and Table 1,
 its regression, the WNP calibration, the loads check and the figures read it, so a campaign with
-other loads or seats needs no code.
+other loads, excitations or a subset of the seats needs no code. The seats are the model's two,
+conventional and modified (:data:`SEATS`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from typing import Any
 
 from recordings.excitation import CLASSES, InputClass, declared_class
 from recordings.format import RecordingError
+
+SEATS = ("conventional", "modified")  # the model's two seats (seat.conventional, seat.modified)
 
 
 @dataclass(frozen=True)
@@ -112,10 +115,29 @@ def parse(table: dict[str, Any], origin: str) -> Campaign:
     if unknown_exc:
         raise RecordingError(f"{where}: excitation {unknown_exc[0]!r} is neither a class of ISO 7096 nor the paper's "
                              f"WNP; declare it as [excitations.{unknown_exc[0]}]")
-    return Campaign(_name(c, "name", where), _strings(c, "seats", where), _floats(c, "loads_kg", where),
+    seats, loads = _strings(c, "seats", where), _floats(c, "loads_kg", where)
+    odd = [s for s in seats if s not in SEATS]
+    if odd:
+        raise RecordingError(f"{where}: seat {odd[0]!r}: the model's seats are {' and '.join(SEATS)} (without and "
+                             "with the reservoir and throttle); name each run's seat by one of them")
+    reference = Reference(_name(r, "seat", ref), _number(r, "load_kg", ref))
+    if reference.seat not in seats or reference.load not in loads:
+        raise RecordingError(f"{ref}: the {reference.seat} seat at {reference.load:g} kg is not a condition of "
+                             f"[campaign] (seats {', '.join(seats)}; loads {', '.join(f'{m:g}' for m in loads)} kg)")
+    if comparison is not None:
+        cmp = f"{origin} [comparison]"
+        for name in (comparison.baseline, comparison.candidate):
+            if name not in seats:
+                raise RecordingError(f"{cmp}: seat {name!r} is not a seat of [campaign] ({', '.join(seats)})")
+        for m in comparison.loads:
+            if m not in loads:
+                raise RecordingError(f"{cmp}: load {m:g} kg is not a load of [campaign]")
+        for e in comparison.excitations:
+            if e not in excitations:
+                raise RecordingError(f"{cmp}: excitation {e!r} is not an excitation of [campaign]")
+    return Campaign(_name(c, "name", where), seats, loads,
                     excitations, runs, _number(c, "shaker_duration_s", where),
-                    _number(c, "shaker_fs_hz", where), Reference(_name(r, "seat", ref), _number(r, "load_kg", ref)),
-                    comparison, classes)
+                    _number(c, "shaker_fs_hz", where), reference, comparison, classes)
 
 
 def load(path: Path | str) -> Campaign:

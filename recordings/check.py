@@ -60,16 +60,19 @@ def _ranges(rec: Recording) -> dict[str, tuple[float, float]]:
             if isinstance(v, dict) and "range" in v}
 
 
-def _excitation(rec: Recording) -> tuple[excitation.Conformance | None, list[str]]:
-    """The shaker input's conformance to its class, and what is wrong with it."""
+def _excitation(rec: Recording, classes: dict[str, excitation.InputClass] | None = None
+                ) -> tuple[excitation.Conformance | None, list[str]]:
+    """The shaker input's conformance to its class (ISO 7096's and WNP, or ``classes``, a
+    campaign's), and what is wrong with it."""
     m = rec.meta
+    classes = excitation.CLASSES if classes is None else classes
     if m.test_kind != catalogue.SHAKER or "a_platform" not in rec.data:
         return None, []
-    if m.excitation not in excitation.CLASSES:
-        return None, [f"excitation {m.excitation!r} is not a known class ({', '.join(excitation.CLASSES)}); "
-                      "its input was not checked"]
+    if m.excitation not in classes:
+        return None, [f"excitation {m.excitation!r} is not a known class ({', '.join(classes)}); "
+                      "its input was not checked (a campaign's own excitation: check --campaign FILE)"]
     try:
-        c = excitation.conformance(rec.data["a_platform"].to_numpy(), m.sample_rate, m.excitation)
+        c = excitation.conformance(rec.data["a_platform"].to_numpy(), m.sample_rate, classes[m.excitation])
     except ValueError as exc:
         return None, [f"excitation {m.excitation}: {exc}"]
     return c, [f"excitation {m.excitation}: {p}" for p in c.problems]
@@ -95,12 +98,12 @@ def _channel_problems(rec: Recording) -> list[str]:
     return found
 
 
-def problems(rec: Recording) -> list[str]:
+def problems(rec: Recording, classes: dict[str, excitation.InputClass] | None = None) -> list[str]:
     """Every problem found in a readable recording."""
-    return _channel_problems(rec) + _excitation(rec)[1]
+    return _channel_problems(rec) + _excitation(rec, classes)[1]
 
 
-def check(rec: Recording, path: str) -> Report:
-    """The report for one recording read from ``path``."""
-    conformance, excitation_problems = _excitation(rec)
+def check(rec: Recording, path: str, classes: dict[str, excitation.InputClass] | None = None) -> Report:
+    """The report for one recording read from ``path`` (``classes``: a campaign's excitations)."""
+    conformance, excitation_problems = _excitation(rec, classes)
     return Report(path, rec, tuple(_channel_problems(rec) + excitation_problems), conformance)

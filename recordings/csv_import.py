@@ -64,11 +64,16 @@ class CsvLayout:
     invert: tuple[str, ...] = field(default_factory=tuple)  # channels whose polarity is reversed
 
 
-def sniff_delimiter(path: Path) -> str:
-    with open(path, newline="", encoding="utf-8-sig") as fh:
-        head = fh.read(4096)
+def sniff_delimiter(path: Path, encoding: str = "utf-8-sig", skip_rows: int = 0) -> str:
+    """The field separator (``,``, ``;`` or tab) of a CSV's first 20 lines after ``skip_rows``."""
     try:
-        return csv.Sniffer().sniff(head, delimiters=",;\t").delimiter
+        with open(path, newline="", encoding=encoding) as fh:
+            lines = [ln for ln in fh.read(65536).splitlines()[skip_rows:] if not ln.startswith("#")][:20]
+    except UnicodeDecodeError as exc:
+        raise RecordingError(f"{path}: not {encoding} text ({exc.reason} at byte {exc.start}); "
+                             "give its encoding (e.g. latin-1)") from None
+    try:
+        return csv.Sniffer().sniff("\n".join(lines), delimiters=",;\t").delimiter
     except csv.Error:
         return ","
 
@@ -101,11 +106,14 @@ def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout =
     for c in columns:
         if c.channel in out:
             raise RecordingError(f"{path}: channel {c.channel!r} mapped twice")
-        x = units.array_to_si(numeric_column(raw[c.source], path, c.source), c.unit, catalogue.CHANNELS[c.channel].unit,
-                              layout.p0)
-        if c.channel in layout.invert:
+        x = numeric_column(raw[c.source], path, c.source, layout.decimal)
+        if c.channel in layout.invert:  # the reading's polarity, before a gauge pressure's p0 is added
             x = -x
-        out[c.channel] = x
+        try:
+            out[c.channel] = units.array_to_si(x, c.unit, catalogue.CHANNELS[c.channel].unit, layout.p0)
+        except units.UnitError as exc:
+            raise RecordingError(f"{path}: column {c.source!r}: {exc} (use the layout file of "
+                                 "`python -m pipeline import` for a normal volume flow)") from None
     unknown = set(layout.invert) - set(out)
     if unknown:
         raise RecordingError(f"{path}: --invert names channel {sorted(unknown)[0]!r}, which is not mapped")

@@ -8,7 +8,6 @@ rule matches is listed as skipped; an existing recording is not replaced unless 
 
 from __future__ import annotations
 
-import csv
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -19,14 +18,15 @@ import pandas as pd
 
 import seat
 from recordings import catalogue
-from recordings.csv_import import numeric_column, uniform_rate
+from recordings.csv_import import numeric_column, sniff_delimiter, uniform_rate
 from recordings.format import RecordingError, TestMeta
 from recordings.io import write
-from recordings.layout import Column, Layout, Match, Reading, to_channels
+from recordings.layout import LOAD_ON_SEAT, MOVING_MASS, SUSPENSION_MASS, Column, Layout, Match, Reading, to_channels
 from seat import units
 
 SUFFIXES = (".csv", ".txt", ".dat", ".mat")
 LOAD_TOLERANCE = 0.03  # the stated load against the one a friction recording implies (issue 12: 3 %)
+LOAD_CHECK_KIND = "friction"  # the test whose load cell carries the load at ride height (±2 mm about it)
 
 
 @dataclass(frozen=True)
@@ -38,24 +38,12 @@ class Imported:
     line: str
 
 
-def _sniff(path: Path, reading: Reading) -> str:
-    try:
-        with open(path, newline="", encoding=reading.encoding) as fh:
-            lines = fh.read(65536).splitlines()[reading.skip_rows:reading.skip_rows + 20]
-    except UnicodeDecodeError as exc:
-        raise RecordingError(f"{path}: not {reading.encoding} text ({exc.reason} at byte {exc.start}); "
-                             "give encoding = \"latin-1\" in the layout") from None
-    try:
-        return csv.Sniffer().sniff("\n".join(lines), delimiters=",;\t").delimiter
-    except csv.Error:
-        return ","
-
-
 def _read_csv(path: Path, columns: tuple[Column, ...], reading: Reading) -> tuple[dict[str, np.ndarray], float]:
     skip = list(range(reading.skip_rows)) + ([reading.skip_rows + 1] if reading.units_row else [])
+    sep = reading.delimiter or sniff_delimiter(path, reading.encoding, reading.skip_rows)
     try:
-        raw = pd.read_csv(path, sep=reading.delimiter or _sniff(path, reading), decimal=reading.decimal,
-                          skiprows=skip, comment="#", skipinitialspace=True, encoding=reading.encoding)
+        raw = pd.read_csv(path, sep=sep, decimal=reading.decimal, skiprows=skip, comment="#", skipinitialspace=True,
+                          encoding=reading.encoding)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, ValueError) as exc:
         raise RecordingError(f"{path}: not a readable CSV ({' '.join(str(exc).split())[:120]})") from None
     raw.columns = [str(c).strip() for c in raw.columns]
@@ -132,18 +120,18 @@ def read_export(m: Match) -> tuple[TestMeta, pd.DataFrame, str]:
 def _check_load(m: Match, data: pd.DataFrame) -> None:
     """A friction test's load cell carries the load and the suspension's m_s at ride height: the
     stated load must agree with the median force within LOAD_TOLERANCE."""
-    if m.rule.kind != "friction" or "F" not in data or not m.load_mass > 0:
+    if m.rule.kind != LOAD_CHECK_KIND or "F" not in data or not m.load_mass > 0:
         return
-    p = seat.conventional()
-    implied = float(np.median(data["F"].to_numpy())) / p.g
-    stated = m.load_mass + p.m_s
+    g = seat.conventional().g  # the model's g (Appendix A), with which the air spring carries the load
+    implied = float(np.median(data["F"].to_numpy())) / g
+    stated = m.load_mass + SUSPENSION_MASS
     if abs(implied - stated) > LOAD_TOLERANCE * stated:
-        moving = m.rule.fields.get("load_is", "seat") == "moving"
+        moving = m.rule.fields.get("load_is", LOAD_ON_SEAT) == MOVING_MASS
         hint = ("load_is = \"seat\" if it is the mass placed on the seat" if moving else
                 "load_is = \"moving\" if it is the rig's moving mass")
         raise RecordingError(
-            f"{m.path}: the stated load, {m.load_stated}, and m_s = {p.m_s:g} kg make {stated:.1f} kg, but the "
-            f"load cell's median force, {implied * p.g:.1f} N, carries {implied:.1f} kg "
+            f"{m.path}: the stated load, {m.load_stated}, and m_s = {SUSPENSION_MASS:g} kg make {stated:.1f} kg, but "
+            f"the load cell's median force, {implied * g:.1f} N, carries {implied:.1f} kg "
             f"({implied / stated - 1:+.1%}, limit ±{LOAD_TOLERANCE:.0%}); write {hint}")
 
 

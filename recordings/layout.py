@@ -14,6 +14,7 @@ origin being 0 for an absolute reading and the channel's nominal value at ride h
 
 from __future__ import annotations
 
+import codecs
 import math
 import re
 import tomllib
@@ -36,6 +37,9 @@ def _appendix_a_origins() -> dict[str, float]:
     p = seat.conventional()
     return {"z": p.ride_height, "h_as": p.h0 + p.ride_height / p.delta_as, "s_d": 0.0, "x_platform": 0.0}
 
+
+# the suspension's mass carried with the load (Appendix A): a rig's moving mass less it is the load on the seat
+SUSPENSION_MASS = seat.conventional().m_s
 
 # a displacement given as a change from ride height is placed at Appendix A's value there; the
 # identification does not depend on this choice (d_d, d_u and h0 move with it, docs/identification.md)
@@ -145,6 +149,9 @@ class Layout:
                 return value
             try:
                 return value.format(**groups)
+            except (IndexError, ValueError) as exc:
+                raise RecordingError(f"{where}: {what} = {value!r} is not a template of named groups "
+                                     f"({exc}); write e.g. \"{{run}}\"") from None
             except KeyError as exc:
                 raise RecordingError(f"{where}: {what} = {value!r} names group {exc}, which the pattern "
                                      "does not have") from None
@@ -162,7 +169,7 @@ class Layout:
         f = rule.fields
         load = number(f.get("load_kg", 0.0), "load_kg")
         load_is = f.get("load_is", LOAD_ON_SEAT)
-        m_s = seat.conventional().m_s
+        m_s = SUSPENSION_MASS
         if load_is == MOVING_MASS:
             stated = f"{load:g} kg, the rig's moving mass (load + m_s = {m_s:g} kg, Appendix A)"
             if not load > m_s:
@@ -170,12 +177,16 @@ class Layout:
             load -= m_s
         else:
             stated = f"{load:g} kg on the seat" if load > 0 else "no load"
+        excitation = str(fill(f.get("excitation", ""), "excitation"))
+        if rule.kind == catalogue.SHAKER and not excitation:
+            raise RecordingError(f"{where}: a shaker run needs its excitation (excitation = \"EM3\", or a group of "
+                                 "the pattern, e.g. \"{exc}\")")
         run = number(f.get("run", 1), "run")
         if run != int(run) or run < 1:
             raise RecordingError(f"{where}: run {run:g} is not a whole number >= 1")
         figures = {k: number(v, f"figures.{k}") for k, v in rule.figures.items()}
-        return Match(path, rule, str(fill(f.get("seat", "unknown"), "seat")), load, stated, int(run),
-                     str(fill(f.get("excitation", ""), "excitation")), figures)
+        return Match(path, rule, str(fill(f.get("seat", "unknown"), "seat")), load, stated, int(run), excitation,
+                     figures)
 
 
 # --- the TOML file ---------------------------------------------------------------------------------
@@ -206,6 +217,12 @@ def _reading(table: dict[str, Any], base: Reading, where: str) -> Reading:
             if not ok or (kind in (int, float) and value < 0):
                 raise RecordingError(f"{where}: {key} = {value!r} is not a valid {kind.__name__}")
             changes[attr] = float(value) if kind is float else value
+    if "encoding" in changes:
+        try:
+            codecs.lookup(changes["encoding"])
+        except LookupError:
+            raise RecordingError(f"{where}: encoding {changes['encoding']!r} is not a known text encoding "
+                                 "(e.g. \"utf-8\", \"latin-1\")") from None
     if "time" in table and "rate_hz" in table:
         raise RecordingError(f"{where}: give either time (a column) or rate_hz, not both")
     if "time" in table:

@@ -224,10 +224,14 @@ def bouc_wen_comment() -> list[str]:
             f"#   in the standard form {BOUC_WEN['standard']}"]
 
 
-def _bouc_wen_labels(head: dict[str, Any], raw: dict[str, Any], path: Path | str) -> dict[str, Any]:
+def _bouc_wen_labels(head: dict[str, Any], raw: dict[str, Any], path: Path | str,
+                     own_output: bool = False) -> dict[str, Any]:
     """``raw``'s beta and gamma in the paper's labels. A file that gives beta != gamma must say
-    which labels it uses ([seat] bouc_wen = "paper" or "standard"); "standard" ones are swapped."""
+    which labels it uses ([seat] bouc_wen = "paper" or "standard"); "standard" ones are swapped.
+    ``own_output``: the file is one of this project's identifications (it has [provenance])."""
     labels = head.get("bouc_wen")
+    if labels is None and own_output:
+        labels = "paper"  # written by this project's identification before files declared their labels
     if labels is None:
         if "beta" in raw or "gamma" in raw:
             beta, gamma = raw.get("beta"), raw.get("gamma")
@@ -268,7 +272,8 @@ def load(path: Path | str) -> SeatParameters:
         values.pop("name")
     else:
         reservoir_default = False
-    values |= _values_si(_bouc_wen_labels(head, table.get("parameters", {}), path), str(path))
+    own = "provenance" in table and str(table["provenance"].get("package", "")).startswith("seat-rig")
+    values |= _values_si(_bouc_wen_labels(head, table.get("parameters", {}), path, own), str(path))
     reservoir = head.get("reservoir", reservoir_default)
     if not isinstance(reservoir, bool):
         raise ParameterError(f"{path}: [seat] reservoir must be true or false")

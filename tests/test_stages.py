@@ -48,7 +48,7 @@ def test_a_registered_toy_stage_runs_reports_and_appears_in_the_parameter_file(m
 
 @pytest.mark.parametrize(("stage", "message"), [
     (Stage("x", "", {"nope": ("z",)}, ("T_w",), _toy_identify), "unknown test kind 'nope'"),
-    (Stage("x", "", {"geometry": ("F",)}, ("T_w",), _toy_identify), "a geometry test carries no channel 'F'"),
+    (Stage("x", "", {"geometry": ("F",)}, ("T_w",), _toy_identify), "a geometry test need not carry channel 'F'"),
     (Stage("x", "", {"geometry": ("z",)}, ("h0",), _toy_identify), "h0 is determined by stage geometry already"),
     (Stage("x", "", {"geometry": ("z",)}, ("load",), _toy_identify), "'load' is not a parameter of the seat"),
     (Stage("x", "", {"geometry": ("z",)}, ("T_w",), _toy_identify, after=("friction",)),

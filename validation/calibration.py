@@ -25,8 +25,8 @@ from validation.metrics import peak_to_peak
 
 PAPER_WNP_TRAVEL = 0.071  # m, Table 1, simulated, conventional seat
 CALIBRATION_SEEDS = tuple(range(10))
-CALIBRATION_S = 180.0  # s, the rig's shaker-run duration
-CALIBRATION_FS = 1000.0  # Hz
+CALIBRATION_S = PAPER_CAMPAIGN.shaker_duration  # s, the rig's shaker-run duration
+CALIBRATION_FS = PAPER_CAMPAIGN.shaker_fs  # Hz
 LOAD = PAPER_CAMPAIGN.reference.load  # kg, Table 1's load
 
 
