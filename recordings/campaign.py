@@ -10,14 +10,13 @@ conventional and modified (:data:`SEATS`).
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from recordings.excitation import CLASSES, InputClass, declared_class
-from recordings.format import RecordingError
+from recordings.format import RecordingError, read_toml
 
 SEATS = ("conventional", "modified")  # the model's two seats (seat.conventional, seat.modified)
 
@@ -142,14 +141,7 @@ def parse(table: dict[str, Any], origin: str) -> Campaign:
 
 def load(path: Path | str) -> Campaign:
     """The campaign file at ``path``."""
-    try:
-        with open(path, "rb") as fh:
-            table = tomllib.load(fh)
-    except FileNotFoundError:
-        raise RecordingError(f"{path}: no such campaign file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise RecordingError(f"{path}: not valid TOML ({exc})") from None
-    return parse(table, str(path))
+    return parse(read_toml(path, "campaign"), str(path))
 
 
 def from_conditions(conditions: list[tuple[str, float, str]], runs_per_condition: int, shaker_fs: float,

@@ -32,6 +32,19 @@ class RecordingError(ValueError):
     """A recording that cannot be read or written; the message names the file."""
 
 
+def read_toml(path, what: str) -> dict:
+    """The TOML file ``path`` (a ``what``: "campaign", "layout"), or a one-line error naming it."""
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise RecordingError(f"{path}: no such {what} file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise RecordingError(f"{path}: not valid TOML ({exc})") from None
+
+
 @dataclass(frozen=True)
 class TestMeta:
     """What a recording is: the ``seatrig.test`` metadata record."""

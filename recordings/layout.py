@@ -17,7 +17,6 @@ from __future__ import annotations
 import codecs
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,7 +25,7 @@ import numpy as np
 
 import seat
 from recordings import catalogue
-from recordings.format import RecordingError
+from recordings.format import RecordingError, read_toml
 from seat import units
 
 LOAD_ON_SEAT, MOVING_MASS = "seat", "moving"  # what a stated load is: on the seat, or the rig's moving mass
@@ -328,14 +327,7 @@ def parse(table: dict[str, Any], origin: str) -> Layout:
 
 def load(path: Path | str) -> Layout:
     """The layout file at ``path``."""
-    try:
-        with open(path, "rb") as fh:
-            table = tomllib.load(fh)
-    except FileNotFoundError:
-        raise RecordingError(f"{path}: no such layout file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise RecordingError(f"{path}: not valid TOML ({exc})") from None
-    return parse(table, str(path))
+    return parse(read_toml(path, "layout"), str(path))
 
 
 # --- converting a file's readings --------------------------------------------------------------------
