@@ -11,10 +11,10 @@ from __future__ import annotations
 import pytest
 
 import recordings
-import seat
 from identification import stages
 from pipeline.identify import identify
 from recordings.virtual_rig import RigConfig, Truth, record_runs
+from tests.test_identification import moved_truth
 
 SHIFT = 0.005  # m
 EXACT = 1e-7  # m: "exactly", far below a displacement transducer's 0.05 mm noise
@@ -36,7 +36,9 @@ def _shifted(src, dst, shift: float):
 @pytest.fixture(scope="module")
 def identified(tmp_path_factory):
     root = tmp_path_factory.mktemp("frames")
-    base = record_runs(root / "rec", Truth.from_modified(seat.modified()), RigConfig.noise_only(seed=2))
+    # a seat the project did not tune to (every identified value moved, so its ride height is not
+    # Appendix A's mid-travel), with the sensors' noise
+    base = record_runs(root / "rec", Truth.from_modified(moved_truth()), RigConfig.noise_only(seed=2))
     out = {}
     for shift in (0.0, SHIFT, -SHIFT):
         folder = base if shift == 0.0 else _shifted(base, root / f"rec{shift:+.3f}", shift)
