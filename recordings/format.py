@@ -41,7 +41,9 @@ def read_toml(path, what: str) -> dict:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise RecordingError(f"{path}: no such {what} file") from None
-    except tomllib.TOMLDecodeError as exc:
+    except OSError as exc:
+        raise RecordingError(f"{path}: cannot read the {what} file ({exc.strerror})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise RecordingError(f"{path}: not valid TOML ({exc})") from None
 
 

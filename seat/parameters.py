@@ -130,7 +130,9 @@ def _read_toml(path: Path | str) -> dict[str, Any]:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise ParameterError(f"{path}: no such parameter file") from None
-    except tomllib.TOMLDecodeError as exc:
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read the parameter file ({exc.strerror})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ParameterError(f"{path}: not valid TOML ({exc})") from None
 
 

@@ -183,3 +183,11 @@ def test_a_normal_volume_flow_needs_its_reference_density():
     assert units.array_to_si(np.array([60.0]), "Nl/min", "kg/s", P0, 1.293)[0] == pytest.approx(1.293e-3)
     with pytest.raises(units.UnitError, match="reference density"):
         units.array_to_si(np.array([60.0]), "Nl/min", "kg/s", P0)
+
+
+@pytest.mark.parametrize("args", [("import", "docs", "docs", "--out", "x"), ("params", "check", "docs"),
+                                  ("validate", "--campaign", "docs", "--parameters", "x", "--recordings", "docs")])
+def test_a_folder_given_for_a_file_is_one_line(args, tmp_path):
+    done = run_pipeline(*args)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, done.stderr
+    assert "docs: cannot read the" in done.stderr
