@@ -61,15 +61,17 @@ def _effective_area(slow, p0: float):
     return fit, gauge, F
 
 
-def _without_relaxation(recs: RecordingSet, slow, base: seat.SeatParameters) -> StageResult:
+def _without_relaxation(slow, start: Prior) -> StageResult:
     """A_ef alone, when the campaign has no relaxation test: α_as is then not determined."""
+    base = start.parameters
+    h = start.placed(slow, "h_as")
     fit, gauge, F = _effective_area(slow, base.p0)
     values, errors = check_fit(NAME, fit, ["A_ef"])
 
     def plot(fig):
         ax = fig.add_subplot(1, 1, 1)
-        ax.plot(slow.data["h_as"].to_numpy() * 1e3, F, ".", ms=1, label="measured")
-        ax.plot(slow.data["h_as"].to_numpy() * 1e3, values["A_ef"] * gauge + fit.params["F_0"].value, "-",
+        ax.plot(h * 1e3, F, ".", ms=1, label="measured")
+        ax.plot(h * 1e3, values["A_ef"] * gauge + fit.params["F_0"].value, "-",
                 label="A_ef (p - p0) + F_0")
         ax.set_xlabel("air-spring height h_as [mm]")
         ax.set_ylabel("force F [N]")
@@ -87,21 +89,21 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     base = start.parameters
     slow = recs.find("air_spring", NAME)[0]
     if not recs.has("air_spring_relaxation"):
-        return _without_relaxation(recs, slow, base)
+        return _without_relaxation(slow, start)
     relax = recs.find("air_spring_relaxation", NAME)[0]
     fit_area, gauge, F = _effective_area(slow, base.p0)
     (values, errors) = check_fit(NAME, fit_area, ["A_ef"])
     A_ef = values["A_ef"]
 
     # α_as from the relaxation (the quick compression held still)
-    h_r, p_r = relax.data["h_as"].to_numpy(), relax.data["p_as"].to_numpy()
+    h_r, p_r = start.placed(relax, "h_as"), relax.data["p_as"].to_numpy()
     fit_relax = _pressure_fit(base, h_r, p_r, relax.meta.sample_rate, A_ef, base.alpha_as, vary_alpha=True)
     v_relax, e_relax = check_fit(NAME, fit_relax, ["alpha_as", "air_mass"])
     alpha = v_relax["alpha_as"]
 
     # the pressure model on the slow triangle, with α_as as found; then with α_as free, to show
     # that this test cannot carry it
-    h_s, p_s = slow.data["h_as"].to_numpy(), slow.data["p_as"].to_numpy()
+    h_s, p_s = start.placed(slow, "h_as"), slow.data["p_as"].to_numpy()
     fs_s = slow.meta.sample_rate
     fit_slow = _pressure_fit(base, h_s, p_s, fs_s, A_ef, alpha, vary_alpha=False)
     check_fit(NAME, fit_slow, ["air_mass"])

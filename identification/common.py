@@ -42,6 +42,9 @@ class StageResult:
     # parameters the stage declares but its recordings cannot determine: name -> (the value the
     # seat then takes, or None to keep the prior's; where it comes from and why), said once
     not_determined: dict[str, tuple[float | None, str]] = field(default_factory=dict)
+    # the origin corrections [SI] this stage found for channels that recordings give as a change
+    # from ride height (added to them by later stages, Prior.placed)
+    origins: dict[str, float] = field(default_factory=dict)
 
 
 def nrmse(model: np.ndarray, measured: np.ndarray) -> float:

@@ -33,6 +33,20 @@ from seat.parameters import BOUC_WEN
 NAME = "friction"
 NAMES = ("k_ff", "beta", "gamma")
 DISTINCT_RATES = 2.0  # runs whose cycle rates differ by less than this factor count as one rate
+# the loop's stiffness and shape (k_ff, β, γ apart) need the pre-sliding travel F_sat/k_ff resolved:
+# at least this many times the displacement's resolution (its noise, or its step per sample at the
+# runs' peak speed, whichever is larger): ten points across the transition, each to a tenth of it
+RESOLVED = 10.0
+
+
+def resolution(runs) -> tuple[float, float, float]:
+    """The displacement's resolution [m] on the friction runs: the larger, over the runs, of its
+    noise r.m.s. [m] and its step per sample at the triangle's speed, 2·(peak-to-peak)·f [m];
+    returned with those two."""
+    noise = max(white_noise_level(r.data["z"].to_numpy()) for r in runs)
+    step = max(2 * float(np.ptp(r.data["z"].to_numpy())) * cycle_frequency(r, "z") / r.meta.sample_rate
+               for r in runs)
+    return max(noise, step), noise, step
 
 
 def identify(recs: RecordingSet, start: Prior) -> StageResult:
@@ -65,6 +79,15 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
 
     result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
     check_fit(NAME, result, ["k_ff", "s", "d"] if shape else ["k_ff", "s"], may_be_zero=("d",))
+    travel = 1.0 / result.params["s"].value  # the pre-sliding travel F_sat/k_ff = 1/(β+γ) [m]
+    step, noise, per_sample = resolution(runs)
+    resolved = travel >= RESOLVED * step
+    if not resolved:
+        # only the loop's size is carried: k_ff/(β+γ) fitted with β ± γ the starting set's
+        params["s"].set(value=prior.beta + prior.gamma, vary=False)
+        params["d"].set(value=prior.beta - prior.gamma, vary=False)
+        result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
+        check_fit(NAME, result, ["k_ff"])
     replicates = _bootstrap(result, runs, data, candidate, scale)
     # bootstrap bias correction: the displacement's noise biases the loop's shape (γ by about one
     # σ); the replicates, analysed as the recording was, show the same bias, which is taken off
@@ -78,7 +101,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     widened = np.hypot(bootstrap_spread(replicates) * np.sqrt(1 + 1 / BOOTSTRAP), bias)
     # to the buffer stage: the replicates centred on the corrected values, their spread widened by the bias
     raw = np.std(replicates, axis=0, ddof=1)
-    replicates = corrected + (replicates - replicates.mean(axis=0)) * (np.hypot(raw, bias) / raw)
+    widen = np.divide(np.hypot(raw, bias), raw, out=np.ones_like(raw), where=raw > 0)  # held values stay held
+    replicates = corrected + (replicates - replicates.mean(axis=0)) * widen
     values, errors = {}, {}
     for n, name in enumerate(NAMES):
         values[name] = float(corrected[n])
@@ -115,7 +139,15 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
              + ", ".join(f"{a}-{b} {c:+.3f}" for (a, b), c in corr.items())]
     samples = {name: replicates[:, n] for n, name in enumerate(NAMES)}
     not_determined = {}
-    if not shape:
+    if not resolved:
+        why = (f"the displacement's resolution on the friction runs ({noise * 1e3:.3g} mm r.m.s. noise, "
+               f"{per_sample * 1e3:.3g} mm a sample at the triangle's speed) is {step / travel:.2g} of the pre-sliding "
+               f"travel F_sat/k_ff ≈ {travel * 1e3:.2g} mm (needed: under 1/{RESOLVED:g}); the loop's size "
+               f"k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N is fitted, its stiffness and shape are not: β, γ are "
+               f"the starting set's ({prior.name}), k_ff = F_sat·(β+γ)")
+        not_determined = {name: (values.pop(name), why) for name in NAMES}
+        errors = {}
+    elif not shape:
         why = (f"the friction runs have one rate ({rates[0]:.3g} Hz), which determines the loop's size, "
                f"k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N, not its shape (β − γ): β = γ = (β+γ)/2 assumed, "
                "as Appendix A has them")

@@ -3,14 +3,22 @@
 "A proportion of the motions": from the slow stroke, the air-spring height h_as = z/δ_as + h0
 (eq. 5 with V_as = A_ef h_as) and the damper stroke s_d = z/δ_d + const are straight lines in
 the suspension displacement z.
+
+A campaign that gives h_as as a change from ride height (an import's ``frame = "change"``) has
+no absolute height: its zero is placed at a nominal value, and h0 would be whatever that is.
+The air-spring test's 1 mHz triangle then places it: nearly isothermal, its pressure follows
+p = K/(h_as + Δ), Δ the placement's error; h0 is the line's offset plus Δ, and Δ is handed to the
+later stages for the recordings that give h_as as a change (StageResult.origins).
 """
 
 from __future__ import annotations
 
 import lmfit
+import numpy as np
 
 from identification.common import RecordingSet, StageResult, check_fit, nrmse
 from identification.stage import Prior, Stage
+from recordings import catalogue
 
 NAME = "geometry"
 
@@ -37,6 +45,18 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         fits[channel] = fit
     values = {k: v for k, (v, _) in out.items() if k != "s_d0"}
     stderr = {k: e for k, (_, e) in out.items() if k != "s_d0"}
+    notes, not_determined, origins = [], {}, {}
+    if catalogue.is_change(rec.meta.extra, "h_as"):
+        placed = _place_height(recs)
+        if isinstance(placed, str):
+            not_determined["h0"] = (values.pop("h0") + 0.0, placed)
+            stderr.pop("h0")
+        else:
+            delta, d_delta, text = placed
+            values["h0"] += delta
+            stderr["h0"] = float(np.hypot(stderr["h0"], d_delta))
+            origins["h_as"] = delta
+            notes.append(text)
 
     def plot(fig):
         for i, (channel, fit) in enumerate(fits.items()):
@@ -49,8 +69,39 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
 
     report = "\n\n".join(f"{channel}:\n{fit.fit_report()}" for channel, fit in fits.items())
     goodness = {f"nrmse_{c}": nrmse(f.best_fit, f.data) for c, f in fits.items()}
-    return StageResult(NAME, values, stderr, report, goodness, [], plot=plot)
+    return StageResult(NAME, values, stderr, report, goodness, [], plot=plot, notes=notes,
+                       not_determined=not_determined, origins=origins)
+
+
+def _isothermal(h, K, delta):
+    return K / (h + delta)
+
+
+def _place_height(recs: RecordingSet) -> tuple[float, float, str] | str:
+    """The error Δ [m] of a relative h_as's placed zero, with its standard error and a note, from
+    the air-spring test's pressure-volume curve; or why it cannot be found."""
+    h0 = "h0, the air spring's height at z = 0"
+    if not recs.has("air_spring"):
+        return (f"{h0}: the geometry test gives h_as as a change from ride height and there is no air_spring "
+                "test whose pressure-volume curve places it; h0 is the import's nominal placement")
+    slow = recs.find("air_spring", NAME)[0]
+    if not catalogue.is_change(slow.meta.extra, "h_as"):
+        return (f"{h0}: the geometry test gives h_as as a change from ride height but the air_spring test "
+                f"(run {slow.meta.run}) gives it absolute, so its pressure-volume curve cannot place the geometry "
+                "test's zero; h0 is the import's nominal placement")
+    h, p = slow.data["h_as"].to_numpy(), slow.data["p_as"].to_numpy()
+    model = lmfit.Model(_isothermal)
+    span = float(np.ptp(h))
+    pars = model.make_params(K=dict(value=float(np.mean(p * h)), min=0.0),
+                             delta=dict(value=0.0, min=-float(np.min(h)) + 0.05 * span, max=10 * span))
+    fit = model.fit(p, pars, h=h)
+    values, errors = check_fit(NAME, fit, ["K", "delta"], may_be_zero=("delta",))
+    delta, d_delta = values["delta"], errors["delta"]
+    text = (f"h_as is a change from ride height: the air-spring test's pressure-volume curve (isothermal, "
+            f"p = K/(h_as + Δ)) places its zero {delta * 1e3:+.3f} ± {d_delta * 1e3:.3f} mm "
+            f"from the import's; h0 moved by as much, and the later stages' h_as with it")
+    return delta, d_delta, text
 
 
 STAGE = Stage(NAME, "eq. 5 (reduction ratios), §3.4", {"geometry": ("z", "h_as", "s_d")},
-              ("delta_as", "h0", "delta_d"), identify)
+              ("delta_as", "h0", "delta_d"), identify, optional={"air_spring": ("p_as", "h_as")})

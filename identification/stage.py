@@ -12,8 +12,12 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+import numpy as np
+
+import recordings
 import seat
 from identification.common import RecordingSet, StageResult
+from recordings import catalogue
 
 
 @dataclass(frozen=True)
@@ -23,6 +27,14 @@ class Prior:
 
     parameters: seat.SeatParameters
     results: Mapping[str, StageResult] = field(default_factory=dict)
+
+    def placed(self, rec: recordings.Recording, channel: str) -> np.ndarray:
+        """``channel`` of ``rec`` in SI; a channel the recording gives as a change from ride height
+        is moved by the origin correction an earlier stage found for it (StageResult.origins)."""
+        x = rec.data[channel].to_numpy()
+        if not catalogue.is_change(rec.meta.extra, channel):
+            return x
+        return x + sum(r.origins.get(channel, 0.0) for r in self.results.values())
 
 
 @dataclass(frozen=True)

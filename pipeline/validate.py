@@ -36,7 +36,7 @@ from validation.damping import Resonance, damping_test
 from validation.exposure import ACTION_VALUE, LIMIT_VALUE, a8, time_to_reach
 from validation.metrics import peak_to_peak, seat_factor
 from validation.shaker import STAGE, RunComparison, ValidationError, compare, simulate_run
-from validation.table1 import EXCITATIONS, Condition, conditions, of_reference, rows, to_csv, to_markdown
+from validation.table1 import Condition, conditions, of_reference, rows, to_csv, to_markdown
 from validation.uncertainty import SAMPLES, Interval, draw, propagate, read_covariance
 from validation.weighting import wk
 
@@ -153,7 +153,7 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
              + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison))
     if not table:
         found.append(vchecks.Check.not_applicable("Table 1", f"no shaker runs of the {ref.seat} seat at "
-                                                  f"{ref.load:g} kg with {', '.join(EXCITATIONS)}"))
+                                                  f"{ref.load:g} kg (the campaign's reference)"))
     return Validation(campaign, p, runs, conds, table, appendix, intervals, refused, samples, resonances, found,
                       seconds)
 

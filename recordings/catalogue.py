@@ -49,6 +49,21 @@ CHANNELS: dict[str, Channel] = {c.name: c for c in (
 
 CHARACTERISATION, VALIDATION = "characterisation", "validation"  # what a test kind is for
 
+# a recording whose channel was exported as a change from ride height says so in its metadata
+# (extra[frame_key(channel)] = CHANGE): the import placed it at a nominal origin, which a stage
+# may correct (h_as's from the air-spring test's pressure-volume curve)
+CHANGE = "change from ride height"
+
+
+def frame_key(channel: str) -> str:
+    """The metadata key that records ``channel``'s frame when it is not the catalogue's."""
+    return f"frame_{channel}"
+
+
+def is_change(extra: dict[str, str], channel: str) -> bool:
+    """Whether a recording (its metadata's ``extra``) gives ``channel`` as a change from ride height."""
+    return extra.get(frame_key(channel)) == CHANGE
+
 
 @dataclass(frozen=True)
 class TestKind:

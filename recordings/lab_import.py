@@ -113,7 +113,9 @@ def read_export(m: Match) -> tuple[TestMeta, pd.DataFrame, str]:
     meta = TestMeta(test_kind=rule.kind, seat=m.seat, load_mass=m.load_mass, sample_rate=fs, run=m.run,
                     excitation=m.excitation, notes=f"imported from {path.name}",
                     extra={"source_file": path.name, "load_stated": m.load_stated,
-                           **{k: repr(v) for k, v in m.figures.items()}})
+                           **{k: repr(v) for k, v in m.figures.items()},
+                           **{catalogue.frame_key(c.channel): catalogue.CHANGE for c in rule.columns
+                              if c.frame == "change"}})
     return meta, data, "\n".join(lines) + "\n"
 
 

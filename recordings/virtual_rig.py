@@ -50,6 +50,9 @@ class RigConfig:
     excitations: tuple[str, ...] = PAPER.excitations
     buffer_force_limit: float = 2000.0  # N, the deeper buffer stroke's end points
     excitation_classes: tuple[excitation.InputClass, ...] = ()  # a campaign's own excitations
+    # the friction test as a lab without the paper's fitted sensor records it: with the rig's
+    # long-stroke displacement transducer (0.05 mm) at LAB_GRADE_FS, not the short-stroke one at 1 kHz
+    lab_grade_friction: bool = False
 
     @classmethod
     def for_campaign(cls, campaign: Campaign, **changes) -> RigConfig:
@@ -99,6 +102,7 @@ def plan(config: RigConfig) -> list[Run]:
     """Every run of the catalogue, in the order the rig plays them."""
     load = config.loads[0]
     fig = {k: dict(v.figures) for k, v in catalogue.KINDS.items()}
+    friction_fs = LAB_GRADE_FS if config.lab_grade_friction else 1000.0
     runs = [
         Run("geometry", "geometry", "conventional", load, 100.0, figures=fig["geometry"]),
         Run("air_spring", "air_spring", "conventional", load, 100.0, figures=fig["air_spring"]),
@@ -107,8 +111,8 @@ def plan(config: RigConfig) -> list[Run]:
         Run("damper_12.5mm", "damper", "conventional", 0.0, 1000.0, run=1, figures=fig["damper"]),
         Run("damper_25mm", "damper", "conventional", 0.0, 1000.0, run=2,
             figures=fig["damper"] | {"amplitude_m": 0.025}),
-        Run("friction_1Hz", "friction", "conventional", load, 1000.0, run=1, figures=fig["friction"]),
-        Run("friction_0.1Hz", "friction", "conventional", load, 1000.0, run=2,
+        Run("friction_1Hz", "friction", "conventional", load, friction_fs, run=1, figures=fig["friction"]),
+        Run("friction_0.1Hz", "friction", "conventional", load, friction_fs, run=2,
             figures=fig["friction"] | {"frequency_hz": 0.1, "cycles": 3}),
         Run("buffers_80mm", "buffers", "conventional", load, 100.0, run=1, figures=fig["buffers"]),
         Run("buffers_deep", "buffers", "conventional", load, 100.0, run=2,
@@ -323,6 +327,14 @@ def _damping(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> dic
 
 # transducers a test brings of its own, in place of the rig's defaults
 FITTED_SENSORS: dict[str, dict[str, sensors.Sensor]] = {"friction": {"z": sensors.SHORT_STROKE_Z}}
+LAB_GRADE_FS = 200.0  # Hz, the friction test's sample rate with RigConfig.lab_grade_friction
+
+
+def fitted_sensors(kind: str, config: RigConfig) -> dict[str, sensors.Sensor]:
+    """The transducers test ``kind`` brings of its own (none for a lab-grade friction test)."""
+    if kind == "friction" and config.lab_grade_friction:
+        return {}
+    return FITTED_SENSORS.get(kind, {})
 
 PLANTS: dict[str, Plant] = {"geometry": _geometry, "air_spring": _air_spring,
                             "air_spring_relaxation": _relaxation, "damper": _damper,
@@ -342,7 +354,7 @@ def record(run: Run, truth: Truth, config: RigConfig) -> tuple[TestMeta, pd.Data
     rng = _rng(config, run)
     rate = run.fs * config.oversample
     true = PLANTS[run.kind](run, truth, config, rate, rng)
-    measured = sensors.measure(true, rate, run.fs, config.sensors, rng, FITTED_SENSORS.get(run.kind))
+    measured = sensors.measure(true, rate, run.fs, config.sensors, rng, fitted_sensors(run.kind, config))
     n = len(next(iter(measured.values())))
     data = pd.DataFrame(measured, index=pd.Index(np.arange(n) / run.fs, name="t"))
     data.attrs["units"] = {c: catalogue.CHANNELS[c].unit for c in data.columns}
@@ -370,11 +382,12 @@ def record_runs(folder: Path | str, truth: Truth, config: RigConfig,
 def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:
     rig = ["# virtual rig configuration (recordings/virtual_rig.py)", f"seed = {config.seed}",
            f"shear_inertia_kg = {config.shear_inertia!r}", f"oversample = {config.oversample}",
+           f"lab_grade_friction = {str(config.lab_grade_friction).lower()}",
            "[sensor_effects]"] + [f"{k} = {str(v).lower()}" for k, v in asdict(config.sensors).items()]
     calibration = ["# sensor chain: noise r.m.s., offset bound, 16-bit range, in SI",
                    f"anti_alias = \"{sensors.AA_ORDER}th-order Butterworth at {sensors.AA_CUTOFF} fs\""]
     for name in catalogue.KINDS[run.kind].channels:
-        s = (sensors.SENSORS | FITTED_SENSORS.get(run.kind, {}))[name]
+        s = (sensors.SENSORS | fitted_sensors(run.kind, config))[name]
         calibration.append(f"{name} = {{ noise_rms = {s.noise_rms!r}, offset_max = {s.offset_max!r}, "
                            f"range = [{s.range_lo!r}, {s.range_hi!r}], lsb = {s.lsb!r}, "
                            f"relative_noise = {s.relative_noise!r} }}")

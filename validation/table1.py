@@ -52,8 +52,9 @@ def conditions(runs: list[RunComparison], reference: Reference = PAPER_CAMPAIGN.
 
 
 def of_reference(c: Condition, reference: Reference) -> bool:
-    """Whether ``c`` is a condition of Table 1: the reference seat and load, an excitation of the paper's."""
-    return c.seat == reference.seat and c.load == reference.load and c.excitation in PAPER
+    """Whether ``c`` is a condition of Table 1: the reference seat and load (any excitation recorded;
+    the paper's figures stand beside the paper's three)."""
+    return c.seat == reference.seat and c.load == reference.load
 
 
 def rows(conds: list[Condition], reference: Reference = PAPER_CAMPAIGN.reference) -> list[dict[str, float | str]]:
@@ -65,15 +66,21 @@ def rows(conds: list[Condition], reference: Reference = PAPER_CAMPAIGN.reference
             continue
         s_sim, s_meas = c.mean("seat", "simulated").mean, c.mean("seat", "measured").mean
         d_sim, d_meas = c.mean("travel", "simulated").mean * 1e3, c.mean("travel", "measured").mean * 1e3
-        paper = PAPER[c.excitation]
+        paper = PAPER.get(c.excitation, ("",) * 4)  # a campaign's own excitation: the paper has no figures
         out.append({"excitation": c.excitation, "seat_sim": s_sim, "seat_meas": s_meas,
                     "disp_sim_mm": d_sim, "disp_meas_mm": d_meas,
                     "seat_err_pct": 100 * abs(s_sim - s_meas) / s_meas,
                     "disp_err_pct": 100 * abs(d_sim - d_meas) / d_meas,
                     "paper_seat_sim": paper[0], "paper_seat_meas": paper[2],
                     "paper_disp_sim_mm": paper[1], "paper_disp_meas_mm": paper[3]})
-    out.sort(key=lambda r: EXCITATIONS.index(r["excitation"]))
+    order = {e: k for k, e in enumerate(EXCITATIONS)}
+    out.sort(key=lambda r: (order.get(str(r["excitation"]), len(order)), r["excitation"]))
     return out
+
+
+def _cell(value: float | str, spec: str) -> str:
+    """A Table 1 figure formatted, or an empty cell's dash."""
+    return "–" if isinstance(value, str) else format(value, spec)
 
 
 def rows_csv(table: list[dict[str, float | str]], columns) -> str:
@@ -99,6 +106,6 @@ def to_markdown(table: list[dict[str, float | str]]) -> str:
     for r in table:
         lines.append(f"| {r['excitation']} | {r['seat_sim']:.3f} | {r['seat_meas']:.3f} | {r['disp_sim_mm']:.1f} | "
                      f"{r['disp_meas_mm']:.1f} | {r['seat_err_pct']:.1f} | {r['disp_err_pct']:.1f} | "
-                     f"{r['paper_seat_sim']:.3f} | {r['paper_seat_meas']:.3f} | {r['paper_disp_sim_mm']:g} | "
-                     f"{r['paper_disp_meas_mm']:g} |")
+                     f"{_cell(r['paper_seat_sim'], '.3f')} | {_cell(r['paper_seat_meas'], '.3f')} | "
+                     f"{_cell(r['paper_disp_sim_mm'], 'g')} | {_cell(r['paper_disp_meas_mm'], 'g')} |")
     return "\n".join(lines) + "\n"
