@@ -50,14 +50,14 @@ def _pressure_fit(base, h, p_meas, fs, A_ef, alpha_start, vary_alpha: bool):
     return lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
 
 
-def _effective_area(slow, p0: float):
+def _effective_area(slow, p0: float, A_ef: float):
     """Eq. 3 in the air spring's own coordinate, p - p0 = (F - F_0)/A_ef, F_0 a load-cell offset,
     fitted on the slow triangle. The force is the regressor: relative to its swing its noise is a
     quarter of the pressure's, so the regression dilution of the slope stays below its error."""
     area = lmfit.Model(lambda F, A_ef, F_0: (F - F_0) / A_ef, independent_vars=["F"])
     gauge = slow.data["p_as"].to_numpy() - p0
     F = slow.data["F"].to_numpy()
-    fit = area.fit(gauge, area.make_params(A_ef=dict(value=5e-3, min=1e-4, max=0.1), F_0=dict(value=0.0)), F=F)
+    fit = area.fit(gauge, area.make_params(A_ef=dict(value=A_ef, min=1e-4, max=0.1), F_0=dict(value=0.0)), F=F)
     return fit, gauge, F
 
 
@@ -65,7 +65,7 @@ def _without_relaxation(slow, start: Prior) -> StageResult:
     """A_ef alone, when the campaign has no relaxation test: α_as is then not determined."""
     base = start.parameters
     h = start.placed(slow, "h_as")
-    fit, gauge, F = _effective_area(slow, base.p0)
+    fit, gauge, F = _effective_area(slow, base.p0, base.A_ef)
     values, errors = check_fit(NAME, fit, ["A_ef"])
 
     def plot(fig):
@@ -91,7 +91,7 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     if not recs.has("air_spring_relaxation"):
         return _without_relaxation(slow, start)
     relax = recs.find("air_spring_relaxation", NAME)[0]
-    fit_area, gauge, F = _effective_area(slow, base.p0)
+    fit_area, gauge, F = _effective_area(slow, base.p0, base.A_ef)
     (values, errors) = check_fit(NAME, fit_area, ["A_ef"])
     A_ef = values["A_ef"]
 

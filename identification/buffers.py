@@ -111,10 +111,10 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
 
     def make_params(d_d=d_d0, d_u=d_u0):
         pars = lmfit.Parameters()
-        pars.add("k_d1", value=1e4, min=0.0, max=1e7)
-        pars.add("k_d3", value=1e8, min=0.0, max=1e11)
-        pars.add("k_u1", value=1e4, min=0.0, max=1e7)
-        pars.add("k_u3", value=1e8, min=0.0, max=1e11)
+        pars.add("k_d1", value=prior.k_d1, min=0.0, max=1e7)
+        pars.add("k_d3", value=prior.k_d3, min=0.0, max=1e11)
+        pars.add("k_u1", value=prior.k_u1, min=0.0, max=1e7)
+        pars.add("k_u3", value=prior.k_u3, min=0.0, max=1e11)
         pars.add("d_d", value=d_d, min=d_d0 - CONTACT_RANGE, max=d_d0 + CONTACT_RANGE)
         pars.add("d_u", value=d_u, min=d_u0 - CONTACT_RANGE, max=d_u0 + CONTACT_RANGE)
         return pars

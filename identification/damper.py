@@ -61,7 +61,7 @@ def _noise(x: np.ndarray, model: np.ndarray) -> float:
 
 
 def identify(recs: RecordingSet, start: Prior) -> StageResult:
-    """d1, d2, d3 from the damper's sine runs (``start`` is not needed: the damper is tested alone)."""
+    """d1, d2, d3 from the damper's sine runs, started from ``start``'s values (the damper is tested alone)."""
     runs = recs.find("damper", NAME)
     data = [_steady(r) for r in runs]
     # One fit of everything the runs measured: each run's sine (amplitude, frequency, phase,
@@ -69,9 +69,10 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     # The motion's own uncertainty then reaches the coefficients' standard errors, and the
     # velocity sensor's noise stays out of the regressor (where it would bias them).
     params = lmfit.Parameters()
-    params.add("d1", value=5e3, min=0.0, max=1e6)
-    params.add("d2", value=0.0, min=-1e7, max=1e7)
-    params.add("d3", value=1e5, min=0.0, max=1e8)
+    first = start.parameters
+    params.add("d1", value=first.d1, min=0.0, max=1e6)
+    params.add("d2", value=first.d2, min=-1e7, max=1e7)
+    params.add("d3", value=first.d3, min=0.0, max=1e8)
     params.add("F_0", value=0.0)
     for n, (_, _, _, _, (A, f, phi, c)) in enumerate(data):
         params.add(f"A{n}", value=A, min=0.0)

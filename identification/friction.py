@@ -63,9 +63,9 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     scale = float(np.std(np.concatenate([d[4] for d in data])))
 
     params = lmfit.Parameters()
-    params.add("k_ff", value=1e5, min=1e3, max=1e7)
-    params.add("s", value=3e3, min=10.0, max=1e6)  # β + γ
-    params.add("d", value=0.0, min=-1e6, max=1e6, vary=shape)  # β - γ
+    params.add("k_ff", value=prior.k_ff, min=1e3, max=1e7)
+    params.add("s", value=prior.beta + prior.gamma, min=10.0, max=1e6)  # β + γ
+    params.add("d", value=prior.beta - prior.gamma if shape else 0.0, min=-1e6, max=1e6, vary=shape)  # β - γ
     params.add("beta", expr="(s + d) / 2")
     params.add("gamma", expr="(s - d) / 2")
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import lmfit
 import numpy as np
 
-from identification.common import RecordingSet, StageResult, check_fit, nrmse
+from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, nrmse
 from identification.stage import Prior, Stage
 from recordings import catalogue
 
@@ -28,17 +28,27 @@ def _line(z, inverse_ratio, offset):
 
 
 def identify(recs: RecordingSet, start: Prior) -> StageResult:
-    """δ_as, h0 and δ_d from the slow stroke (``start`` is not needed: this stage comes first)."""
+    """δ_as, h0 and δ_d from the slow stroke, started from ``start``'s values."""
     rec = recs.find("geometry", NAME)[0]
+    for problem in catalogue.physical_problems("h_as", rec.data["h_as"].to_numpy()):
+        raise IdentificationError(NAME, f"the geometry test (run {rec.meta.run}): {problem}")
     z = rec.data["z"].to_numpy()
     model = lmfit.Model(_line)
     out = {}
     fits = {}
+    first = start.parameters
     for channel, ratio, offset in (("h_as", "delta_as", "h0"), ("s_d", "delta_d", "s_d0")):
         y = rec.data[channel].to_numpy()
-        pars = model.make_params(inverse_ratio=dict(value=0.3, min=0.01, max=10.0), offset=dict(value=0.0))
+        pars = model.make_params(inverse_ratio=dict(value=1.0 / getattr(first, ratio), min=0.01, max=10.0),
+                                 offset=dict(value=getattr(first, offset, 0.0)))
         fit = model.fit(y, pars, z=z)
-        values, errors = check_fit(NAME, fit, ["inverse_ratio", "offset"])
+        try:  # the offset may be zero (s_d's origin is arbitrary); its line's terms named as the user knows them
+            values, errors = check_fit(NAME, fit, ["inverse_ratio", "offset"], may_be_zero=("offset",))
+        except IdentificationError as exc:
+            quantity = {"h_as": "h0, the air spring's height at z = 0", "s_d": "the damper stroke's offset"}[channel]
+            message = str(exc).split(": ", 1)[1].replace("inverse_ratio", f"1/{ratio}").replace("offset", quantity)
+            raise IdentificationError(NAME, f"the line {channel} = z/{ratio} + offset on the geometry test: "
+                                            f"{message}") from None
         k, dk = values["inverse_ratio"], errors["inverse_ratio"]
         out[ratio] = (1.0 / k, dk / k**2)  # δ = 1/k, σ_δ = σ_k / k²
         out[offset] = (values["offset"], errors["offset"])

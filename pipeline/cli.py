@@ -117,26 +117,34 @@ def _cmd_recordings(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_import_csv(args: argparse.Namespace) -> int:
-    from recordings.csv_import import ColumnMap, CsvLayout, import_csv
-
-    layout = CsvLayout(time_column=args.time, time_unit=args.time_unit, delimiter=args.delimiter,
-                       decimal=args.decimal, uniform_tolerance=args.tolerance, p0=args.p0,
-                       invert=tuple(args.invert))
-    out = Path(args.out) if args.out else Path(args.file).with_suffix(".mcap")
-    figures = {}
-    for item in args.figure:
+def _channel_numbers(items: list[str], flag: str) -> dict[str, float]:
+    """``CHANNEL=NUMBER`` options as a dict; a malformed one is a one-line error."""
+    out = {}
+    for item in items:
         key, sep, value = item.partition("=")
         try:
-            figures[key.strip()] = repr(float(value))
+            out[key.strip()] = float(value)
         except ValueError:
-            raise RecordingError(f"--figure {item!r}: write KEY=NUMBER, e.g. frequency_hz=1.67") from None
+            raise RecordingError(f"{flag} {item!r}: write NAME=NUMBER") from None
         if not sep or not key.strip():
-            raise RecordingError(f"--figure {item!r}: write KEY=NUMBER, e.g. frequency_hz=1.67")
-    path = import_csv(args.file, out, args.test, [ColumnMap.parse(c) for c in args.column],
-                      {"seat": args.seat, "load_mass": args.load, "run": args.run,
-                       "excitation": args.excitation, "notes": args.notes, "figures": figures},
-                      layout, overwrite=args.overwrite)
+            raise RecordingError(f"{flag} {item!r}: write NAME=NUMBER")
+    return out
+
+
+def _cmd_import_csv(args: argparse.Namespace) -> int:
+    from recordings.csv_import import ColumnMap, CsvOptions, import_file
+
+    options = CsvOptions(time=args.time, time_unit=args.time_unit, rate=args.rate, delimiter=args.delimiter,
+                         decimal=args.decimal, skip_rows=args.skip_rows, units_row=args.units_row,
+                         tolerance=args.tolerance, p0=args.p0, invert=tuple(args.invert), change=tuple(args.change),
+                         scale=_channel_numbers(args.scale, "--scale"),
+                         offset=_channel_numbers(args.offset, "--offset"),
+                         origin=_channel_numbers(args.origin, "--origin"), seat=args.seat, load=args.load,
+                         load_is=args.load_is, run=args.run, excitation=args.excitation,
+                         figures=_channel_numbers(args.figure, "--figure"))
+    out = Path(args.out) if args.out else Path(args.file).with_suffix(".mcap")
+    path = import_file(args.file, out, args.test, [ColumnMap.parse(c) for c in args.column], options, args.notes,
+                       overwrite=args.overwrite)
     print(f"{path}: written")
     return 0
 
@@ -170,8 +178,9 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
     if not args.recordings:
         _virtual_rig_if_empty(folder)
+    start = _parameters(args.start) if args.start else None
     try:
-        _, results, out = identify(folder, args.out)
+        _, results, out = identify(folder, args.out, base=start)
     except IdentificationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -381,6 +390,8 @@ def build_parser() -> argparse.ArgumentParser:
     ide.add_argument("--recordings", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, made by the "
                      "virtual rig when empty)")
     ide.add_argument("--out", type=Path, default=Path("out/identification"))
+    ide.add_argument("--start", help="parameter file or seat name to start from: the stages' starting values "
+                     "and every value the recordings do not determine (default: Appendix A's modified seat)")
     ide.set_defaults(func=_cmd_identify)
 
     val = sub.add_parser("validate", help="shaker runs against the identified seat; Table 1 and the checks")
@@ -438,14 +449,28 @@ def build_parser() -> argparse.ArgumentParser:
                      help="map a CSV column to a channel, e.g. 'Disp [mm]=z:mm' (repeat)")
     imp.add_argument("--time", default="t", help="name of the time column (default t)")
     imp.add_argument("--time-unit", default="s", help="s or ms")
+    imp.add_argument("--rate", type=float, default=None, help="sample rate [Hz] of a file without a time column")
     imp.add_argument("--invert", action="append", default=[], metavar="CHANNEL",
                      help="reverse a channel's polarity (repeat)")
+    imp.add_argument("--change", action="append", default=[], metavar="CHANNEL",
+                     help="a channel given as a change from ride height (placed at Appendix A's value there, "
+                     "or at --origin; repeat)")
+    imp.add_argument("--origin", action="append", default=[], metavar="CHANNEL=SI",
+                     help="the SI value at which a --change channel reads zero")
+    imp.add_argument("--scale", action="append", default=[], metavar="CHANNEL=FACTOR",
+                     help="multiply a channel's reading (a calibration factor, before its unit)")
+    imp.add_argument("--offset", action="append", default=[], metavar="CHANNEL=NUMBER",
+                     help="add to a channel's scaled reading, in its column's unit")
     imp.add_argument("--delimiter", default=None, help="field separator (default: sniffed)")
     imp.add_argument("--decimal", default=".", help="decimal mark (default .)")
+    imp.add_argument("--skip-rows", type=int, default=0, help="lines before the header row")
+    imp.add_argument("--units-row", action="store_true", help="a row of units below the header")
     imp.add_argument("--tolerance", type=float, default=0.01, help="allowed time-step jitter, relative")
     imp.add_argument("--p0", type=float, default=1e5, help="atmospheric pressure for gauge units [Pa]")
     imp.add_argument("--seat", default="unknown")
-    imp.add_argument("--load", type=float, default=0.0, help="load mass [kg]")
+    imp.add_argument("--load", type=float, default=0.0, help="load mass [kg] (on the seat, unless --load-is moving)")
+    imp.add_argument("--load-is", choices=("seat", "moving"), default="seat",
+                     help="what --load is: the mass on the seat, or the rig's moving mass (load + m_s)")
     imp.add_argument("--run", type=int, default=1)
     imp.add_argument("--excitation", default="")
     imp.add_argument("--notes", default="")

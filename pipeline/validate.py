@@ -31,7 +31,9 @@ from pipeline.validation_figures import figures
 from recordings import catalogue
 from recordings.campaign import PAPER, Campaign, from_conditions
 from recordings.excitation import CLASSES, InputClass
+from seat.parameters import UNITS
 from validation import checks as vchecks
+from validation.assumptions import STEP, Assumption, sensitivities
 from validation.damping import Resonance, damping_test
 from validation.exposure import ACTION_VALUE, LIMIT_VALUE, a8, time_to_reach
 from validation.metrics import peak_to_peak, seat_factor
@@ -59,6 +61,7 @@ class Validation:
     resonances: list[Resonance]
     checks: list[vchecks.Check]
     seconds: dict[str, float] = field(default_factory=dict)
+    assumptions: list[Assumption] = field(default_factory=list)  # values not identified, with their effect
 
     @property
     def failed(self) -> list[vchecks.Check]:
@@ -149,13 +152,17 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     with Timer() as t:
         resonances = [damping_test(path, p) for path in damping]
     seconds["damping test"] = t.seconds
+    with Timer() as t:
+        assumed = sensitivities(p, parameters, [c for c in conds if c.load == ref.load])
+    seconds["assumptions"] = t.seconds
     found = (vchecks.table1_regression(appendix, ref) + vchecks.model_against_measurement(conds)
              + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison))
     if not table:
         found.append(vchecks.Check.not_applicable("Table 1", f"no shaker runs of the {ref.seat} seat at "
                                                   f"{ref.load:g} kg (the campaign's reference)"))
+    found += [vchecks.Check(f"assumption {a.name}", None, a.line()) for a in assumed]
     return Validation(campaign, p, runs, conds, table, appendix, intervals, refused, samples, resonances, found,
-                      seconds)
+                      seconds, assumed)
 
 
 # --- what it writes ----------------------------------------------------------------------------
@@ -187,6 +194,23 @@ def conditions_csv(v: Validation) -> str:
 
 def _hours(seconds: float) -> str:
     return "> 24 h" if seconds > 24 * 3600 else f"{seconds / 3600:.1f} h"
+
+
+def _assumptions_md(assumed: list[Assumption]) -> list[str]:
+    """The report's table of assumptions: each value not identified, its source and its effect."""
+    if not assumed:
+        return []
+    labels = list(assumed[0].effect)
+    out = ["## Assumptions", "",
+           f"Values the simulation uses that the recordings did not determine, largest effect first: the change "
+           f"of SEAT and travel (first run of each condition at the reference load) when each is moved by "
+           f"+{STEP:.0%}.", "",
+           "| parameter | value | source | " + " | ".join(f"{lb}: SEAT, travel" for lb in labels) + " |",
+           "|---|---|---|" + "---|" * len(labels)]
+    for a in assumed:
+        cells = " | ".join(f"{a.effect[lb][0]:+.2%}, {a.effect[lb][1]:+.2%}" for lb in labels)
+        out.append(f"| {a.name} | {a.value:.6g} {UNITS[a.name]} | {a.origin} | {cells} |")
+    return [*out, ""]
 
 
 def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
@@ -221,8 +245,9 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
     out += ["", "### Regression: the Appendix A conventional seat on the same inputs", ""]
     for exc, (s, d) in v.appendix_a.items():
         out.append(f"- {exc}: SEAT {s:.4f}, travel {d * 1e3:.1f} mm")
-    out += ["", "## Checks", "", "```", *[c.line() for c in v.checks], "```", "",
-            "## Every condition", "", "| seat | load [kg] | excitation | runs | SEAT meas | SEAT sim | "
+    out += ["", "## Checks", "", "```", *[c.line() for c in v.checks], "```", ""]
+    out += _assumptions_md(v.assumptions)
+    out += ["## Every condition", "", "| seat | load [kg] | excitation | runs | SEAT meas | SEAT sim | "
             "SEAT spectral (meas) | travel meas [mm] | travel sim [mm] | a_wP [m/s²] | a_wS meas | VDV meas "
             "[m/s^1.75] |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in v.conditions:

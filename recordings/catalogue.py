@@ -55,6 +55,23 @@ CHARACTERISATION, VALIDATION = "characterisation", "validation"  # what a test k
 CHANGE = "change from ride height"
 
 
+# channels whose reading has a physical lower bound, and what a reading below it most likely is
+POSITIVE: dict[str, str] = {
+    "h_as": "an air-spring height is positive (its own coordinate, V = A_ef·h_as): is it a change from ride "
+            "height? (frame = \"change\" in the layout, --change h_as for import-csv)",
+    "p_as": "an absolute pressure is positive: is it a gauge reading? (unit \"bar g\", \"kPa(g)\", ...)",
+    "p_add": "an absolute pressure is positive: is it a gauge reading? (unit \"bar g\", \"kPa(g)\", ...)",
+}
+
+
+def physical_problems(channel: str, x) -> list[str]:
+    """What is physically impossible in the SI readings ``x`` of ``channel`` (empty when nothing)."""
+    if channel in POSITIVE and x.size and float(x.min()) <= 0.0:
+        unit = CHANNELS[channel].unit
+        return [f"channel {channel!r} reads down to {float(x.min()):.6g} {unit}: {POSITIVE[channel]}"]
+    return []
+
+
 def frame_key(channel: str) -> str:
     """The metadata key that records ``channel``'s frame when it is not the catalogue's."""
     return f"frame_{channel}"

@@ -87,6 +87,7 @@ def _channel_problems(rec: Recording) -> list[str]:
         if bad:
             found.append(f"channel {name!r}: {bad} samples not finite")
             continue
+        found += catalogue.physical_problems(name, x)
         if x.size > 1 and np.ptp(x) == 0:
             found.append(f"channel {name!r} is constant ({x[0]!r}): sensor disconnected?")
         if name in ranges:

@@ -1,25 +1,31 @@
-"""CSV import for real rigs: a data-acquisition export becomes a checked recording.
+"""CSV import of one file (``import-csv``) and what every CSV reader shares.
 
 A column mapping names which CSV column holds which catalogue channel and in which unit
-(``"Disp [mm]=z:mm"``, any unit of :data:`seat.units.UNITS`); units are converted once to SI, a
-channel's polarity can be inverted, and gauge pressures (``barg``, ``kPag``) become absolute by
-adding the stated atmospheric pressure. The time column must increase uniformly (within a
-tolerance); the result must carry every channel its test kind requires.
+(``"Disp [mm]=z:mm"``, any unit of :data:`seat.units.UNITS`). The file is then described by a
+one-file layout (:func:`one_file_layout`) and read by the campaign import's own code
+(:mod:`recordings.lab_import`), so it takes the layout file's options: scale, offset, polarity,
+frame (a change from ride height) and origin per channel; a time column or a stated rate; the
+delimiter, decimal mark, header lines and a units row; the load on the seat or the rig's moving
+mass. The time column must increase uniformly (within a tolerance); the result must carry every
+channel its test kind requires.
 """
 
 from __future__ import annotations
 
 import csv
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from recordings import catalogue
-from recordings.format import RecordingError, TestMeta
+from recordings import catalogue, layout
+from recordings.format import RecordingError
 from recordings.io import write
+from recordings.layout import Layout
 from seat import units
 
 
@@ -51,19 +57,6 @@ class ColumnMap:
         return cls(source.strip(), channel, unit)
 
 
-@dataclass(frozen=True)
-class CsvLayout:
-    """How the CSV is written."""
-
-    time_column: str = "t"
-    time_unit: str = "s"
-    delimiter: str | None = None  # sniffed when None
-    decimal: str = "."
-    uniform_tolerance: float = 0.01  # allowed deviation of any time step from the median, relative
-    p0: float = 1e5  # Pa, added to gauge pressures
-    invert: tuple[str, ...] = field(default_factory=tuple)  # channels whose polarity is reversed
-
-
 def sniff_delimiter(path: Path, encoding: str = "utf-8-sig", skip_rows: int = 0) -> str:
     """The field separator (``,``, ``;`` or tab) of a CSV's first 20 lines after ``skip_rows``."""
     try:
@@ -76,50 +69,6 @@ def sniff_delimiter(path: Path, encoding: str = "utf-8-sig", skip_rows: int = 0)
         return csv.Sniffer().sniff("\n".join(lines), delimiters=",;\t").delimiter
     except csv.Error:
         return ","
-
-
-def load_csv(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout = CsvLayout()) -> tuple[
-        pd.DataFrame, float]:
-    """The mapped channels in SI, indexed by time from 0 [s], and the sample rate [Hz]."""
-    path = Path(path)
-    if not path.is_file():
-        raise RecordingError(f"{path}: no such CSV file")
-    try:
-        units.lookup(layout.time_unit, "s")
-    except units.UnitError as exc:
-        raise RecordingError(f"{path}: time column: {exc}") from None
-    columns = list(columns)
-    if not columns:
-        raise RecordingError(f"{path}: no column mapping given")
-    try:
-        raw = pd.read_csv(path, sep=layout.delimiter or sniff_delimiter(path), decimal=layout.decimal,
-                          comment="#", skipinitialspace=True, encoding="utf-8-sig")
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise RecordingError(f"{path}: not a readable CSV ({' '.join(str(exc).split())[:120]})") from None
-    raw.columns = [str(c).strip() for c in raw.columns]
-    for name in [layout.time_column] + [c.source for c in columns]:
-        if name not in raw.columns:
-            raise RecordingError(f"{path}: no column {name!r} (columns: {', '.join(raw.columns)})")
-    t = units.array_to_si(numeric_column(raw[layout.time_column], path, layout.time_column), layout.time_unit, "s", 0.0)
-    fs = _sample_rate(t, path, layout)
-    out = {}
-    for c in columns:
-        if c.channel in out:
-            raise RecordingError(f"{path}: channel {c.channel!r} mapped twice")
-        x = numeric_column(raw[c.source], path, c.source, layout.decimal)
-        if c.channel in layout.invert:  # the reading's polarity, before a gauge pressure's p0 is added
-            x = -x
-        try:
-            out[c.channel] = units.array_to_si(x, c.unit, catalogue.CHANNELS[c.channel].unit, layout.p0)
-        except units.UnitError as exc:
-            raise RecordingError(f"{path}: column {c.source!r}: {exc} (use the layout file of "
-                                 "`python -m pipeline import` for a normal volume flow)") from None
-    unknown = set(layout.invert) - set(out)
-    if unknown:
-        raise RecordingError(f"{path}: --invert names channel {sorted(unknown)[0]!r}, which is not mapped")
-    data = pd.DataFrame(out, index=pd.Index(np.arange(t.size) / fs, name="t"))
-    data.attrs["units"] = {ch: catalogue.CHANNELS[ch].unit for ch in data.columns}
-    return data, fs
 
 
 def numeric_column(col: pd.Series, path: Path, name: str, decimal: str = ".") -> np.ndarray:
@@ -135,10 +84,6 @@ def numeric_column(col: pd.Series, path: Path, name: str, decimal: str = ".") ->
         raise RecordingError(f"{path}: column {name!r} has {bad.size} empty, NaN or non-numeric values "
                              f"(first at data row {bad[0] + 1}: {col.iloc[bad[0]]!r})")
     return x
-
-
-def _sample_rate(t: np.ndarray, path: Path, layout: CsvLayout) -> float:
-    return uniform_rate(t, path, layout.uniform_tolerance)
 
 
 def uniform_rate(t: np.ndarray, path: Path, tolerance: float) -> float:
@@ -163,26 +108,83 @@ def uniform_rate(t: np.ndarray, path: Path, tolerance: float) -> float:
     return 1.0 / dt
 
 
-def import_csv(path: Path | str, out: Path | str, test_kind: str, columns: Iterable[ColumnMap],
-               meta: Mapping[str, object], layout: CsvLayout = CsvLayout(), *,
-               overwrite: bool = False) -> Path:
-    """Import ``path`` as a recording of ``test_kind`` written to ``out`` (MCAP), checked."""
-    catalogue.kind(test_kind)
-    data, fs = load_csv(path, columns, layout)
-    catalogue.require(test_kind, data.attrs["units"], str(path))
-    notes = str(meta.get("notes", "")) or f"imported from {Path(path).name}"
-    test = TestMeta(test_kind=test_kind, seat=str(meta.get("seat", "unknown")),
-                    load_mass=float(meta.get("load_mass", 0.0)), sample_rate=fs,
-                    run=int(meta.get("run", 1)), excitation=str(meta.get("excitation", "")), notes=notes,
-                    extra={"source_csv": Path(path).name, **dict(meta.get("figures", {}) or {})})
-    return write(out, test, data, attachments={"import.txt": _provenance(path, columns, layout).encode()},
-                 overwrite=overwrite)
+def one_file_layout(path: Path | str, test_kind: str, columns: Iterable[ColumnMap], options: CsvOptions) -> Layout:
+    """The layout (:mod:`recordings.layout`) that describes the one file ``path``: ``import-csv``
+    reads through the same code as a campaign's import, so it takes the same options."""
+    columns = list(columns)
+    if not columns:
+        raise RecordingError(f"{path}: no column mapping given (--column SOURCE=CHANNEL[:UNIT])")
+    mapped = [c.channel for c in columns]
+    for flag, names in (("--invert", options.invert), ("--change", options.change),
+                        ("--scale", options.scale), ("--offset", options.offset), ("--origin", options.origin)):
+        unknown = sorted(set(names) - set(mapped))
+        if unknown:
+            raise RecordingError(f"{path}: {flag} names channel {unknown[0]!r}, which is not mapped")
+    spec = {}
+    for c in columns:
+        if c.source in spec:
+            raise RecordingError(f"{path}: column {c.source!r} mapped twice")
+        entry: dict[str, Any] = {"channel": c.channel, "unit": c.unit}
+        if c.channel in options.invert:
+            entry["polarity"] = -1
+        if c.channel in options.change:
+            entry["frame"] = "change"
+        for key, table in (("scale", options.scale), ("offset", options.offset), ("origin", options.origin)):
+            if c.channel in table:
+                entry[key] = table[c.channel]
+        spec[c.source] = entry
+    head: dict[str, Any] = {"name": "import-csv", "decimal": options.decimal, "p0_pa": options.p0,
+                            "tolerance": options.tolerance, "skip_rows": options.skip_rows,
+                            "units_row": options.units_row}
+    if options.delimiter:
+        head["delimiter"] = options.delimiter
+    rule: dict[str, Any] = {"match": re.escape(Path(path).name), "kind": test_kind, "columns": "options",
+                            "seat": options.seat, "load_kg": options.load, "load_is": options.load_is,
+                            "run": options.run, "excitation": options.excitation, "figures": dict(options.figures)}
+    if options.rate is not None:
+        rule["rate_hz"] = options.rate
+    else:
+        rule["time"] = {"column": options.time, "unit": options.time_unit}
+    return layout.parse({"layout": head, "columns": {"options": spec}, "files": [rule]}, "import-csv")
 
 
-def _provenance(path: Path | str, columns: Iterable[ColumnMap], layout: CsvLayout) -> str:
-    lines = [f"source = {Path(path).name}", f"time = {layout.time_column} [{layout.time_unit}]"]
-    lines += [f"{c.channel} <- {c.source} [{c.unit}]" + (" inverted" if c.channel in layout.invert else "")
-              for c in columns]
-    if any(units.UNITS[units.normalise(c.unit)].gauge for c in columns):
-        lines.append(f"gauge pressures made absolute with p0 = {layout.p0!r} Pa")
-    return "\n".join(lines) + "\n"
+@dataclass(frozen=True)
+class CsvOptions:
+    """What ``import-csv`` is told about the file (the layout file's options, for one file)."""
+
+    time: str = "t"
+    time_unit: str = "s"
+    rate: float | None = None  # Hz, when the file has no time column
+    delimiter: str | None = None  # sniffed when None
+    decimal: str = "."
+    skip_rows: int = 0
+    units_row: bool = False
+    tolerance: float = 0.01
+    p0: float = 1e5  # Pa, added to gauge pressures
+    invert: tuple[str, ...] = ()  # channels whose polarity is reversed
+    change: tuple[str, ...] = ()  # channels given as a change from ride height
+    scale: dict[str, float] = field(default_factory=dict)
+    offset: dict[str, float] = field(default_factory=dict)
+    origin: dict[str, float] = field(default_factory=dict)  # SI value at a zero change
+    seat: str = "unknown"
+    load: float = 0.0  # kg
+    load_is: str = "seat"  # or "moving": the rig's moving mass
+    run: int = 1
+    excitation: str = ""
+    figures: dict[str, float] = field(default_factory=dict)
+
+
+def import_file(path: Path | str, out: Path | str, test_kind: str, columns: Iterable[ColumnMap],
+                options: CsvOptions = CsvOptions(), notes: str = "", *, overwrite: bool = False) -> Path:
+    """Import the CSV ``path`` as a recording of ``test_kind`` written to ``out`` (MCAP), checked."""
+    from recordings.lab_import import read_export
+
+    path = Path(path)
+    if not path.is_file():
+        raise RecordingError(f"{path}: no such CSV file")
+    match = one_file_layout(path, test_kind, columns, options).match(path)
+    meta, data, provenance = read_export(match)
+    if notes:
+        meta = replace(meta, notes=notes)
+    return write(out, meta, data, attachments={"import.txt": provenance.encode()}, overwrite=overwrite,
+                 descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})

@@ -103,6 +103,9 @@ def read_export(m: Match) -> tuple[TestMeta, pd.DataFrame, str]:
     data = pd.DataFrame(channels, index=pd.Index(np.arange(n) / fs, name="t"))
     data.attrs["units"] = {ch: catalogue.CHANNELS[ch].unit for ch in data.columns}
     catalogue.require(rule.kind, data.attrs["units"], str(path))
+    for channel in data.columns:
+        for problem in catalogue.physical_problems(channel, data[channel].to_numpy()):
+            raise RecordingError(f"{path}: {problem}")
     _check_load(m, data)
     timing = rule.reading.timing
     lines = [f"source = {path.name}", f"layout = {m.rule.pattern.pattern}",

@@ -118,3 +118,31 @@ def test_shaker_run_without_platform_displacement_imports(tmp_path):
     assert res.returncode == 0, res.stderr
     rec = recordings.read(tmp_path / "x.mcap")
     assert set(rec.data.columns) == {"a_platform", "a_seat", "z"}
+
+
+GEOMETRY = "".join(f"{k * 0.01:.2f};{-30 + 0.5 * k:.3f};{(-30 + 0.5 * k) / 2.88:.4f};{(-30 + 0.5 * k) / 3.13:.4f}\n"
+                   for k in range(121))
+GEOMETRY_HEAD = "Messung 7\nt;Weg;Balg;Hub\ns;mm;mm;mm\n"
+
+
+def test_a_relative_air_spring_height_is_refused_unless_declared_a_change(tmp_path):
+    """h_as exported as a change from ride height reads negative: without --change it is refused
+    in one line naming the channel and the likely cause; with it, it is placed and marked so."""
+    path = _write(tmp_path, GEOMETRY_HEAD + GEOMETRY)
+    args = [str(path), "--test", "geometry", "--skip-rows", "1", "--units-row", "--column", "Weg=z:mm",
+            "--column", "Balg=h_as:mm", "--column", "Hub=s_d:mm", "--change", "z"]
+    res = cli(*args, "--out", str(tmp_path / "bad.mcap"))
+    assert res.returncode == 2 and res.stderr.count("\n") == 1
+    assert "channel 'h_as' reads down to -0.0104167 m" in res.stderr and "--change h_as" in res.stderr
+    assert not (tmp_path / "bad.mcap").exists()
+    res = cli(*args, "--change", "h_as", "--origin", "h_as=0.09", "--scale", "Hub=1", "--out", str(tmp_path / "g.mcap"))
+    assert res.returncode == 2 and "--scale names channel 'Hub', which is not mapped" in res.stderr
+    res = cli(*args, "--change", "h_as", "--origin", "h_as=0.09", "--scale", "s_d=2", "--offset", "s_d=1",
+              "--out", str(tmp_path / "g.mcap"))
+    assert res.returncode == 0, res.stderr
+    rec = recordings.read(tmp_path / "g.mcap")
+    assert rec.meta.extra["frame_h_as"] == "change from ride height" and "frame_s_d" not in rec.meta.extra
+    assert rec.data["h_as"].iloc[0] == pytest.approx(0.09 - 0.030 / 2.88, abs=1e-7)
+    assert rec.data["z"].iloc[0] == pytest.approx(0.134 - 0.030)  # Appendix A's ride height, the default origin
+    assert rec.data["s_d"].iloc[0] == pytest.approx((2 * -30 / 3.13 + 1) * 1e-3, abs=2e-7)  # (2 r + 1) mm
+    assert rec.meta.sample_rate == pytest.approx(100.0)

@@ -134,4 +134,9 @@ def test_lab_c_validates_against_its_own_excitation(lab_c):
     assert "FAIL" not in checks
     assert "pass   input class" in checks and "WNP_C" in checks
     assert "| WNP_C |" in (root / "val" / "table1.md").read_text()
+    # what the recordings did not determine is listed as an assumption with its effect
+    assert "report assumption V_add: V_add = 0.001322 m^3 (Appendix A); +10% moves modified 75 kg WNP_C: SEAT" \
+           in checks
+    assert "report assumption k_ff: " in checks and "(not determined by stage friction)" in checks
+    assert "## Assumptions" in (root / "val" / "report.md").read_text()
     assert (root / "val" / "figures" / "fig7_modified_75kg.png").stat().st_size > 0
