@@ -27,9 +27,11 @@ bench: $(STAMP)
 	$(BIN)/python -m bench
 
 # identification's accuracy and the coverage of its standard errors over 40 noise seeds (about
-# 25 minutes); exit 1 naming each miss of tests/bands.py
+# 25 minutes), then the friction stage at a lab's transducer over 20 seeds (about 2 minutes);
+# exit 1 naming each miss of tests/bands.py and of the 2 % limit on k_ff/(beta+gamma)
 coverage: $(STAMP)
 	$(BIN)/python -m bench.identification_coverage 40
+	$(BIN)/python -m bench.friction_coverage 20 0 --lab
 
 # every test of the paper on the virtual rig (kept when already made with the same seed and truth)
 recordings: $(STAMP)

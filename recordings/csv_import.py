@@ -114,6 +114,8 @@ def one_file_layout(path: Path | str, test_kind: str, columns: Iterable[ColumnMa
     columns = list(columns)
     if not columns:
         raise RecordingError(f"{path}: no column mapping given (--column SOURCE=CHANNEL[:UNIT])")
+    if test_kind == catalogue.SHAKER and not options.excitation:
+        raise RecordingError(f"{path}: a shaker run needs its excitation (--excitation EM3, or a campaign's own)")
     mapped = [c.channel for c in columns]
     for flag, names in (("--invert", options.invert), ("--change", options.change),
                         ("--scale", options.scale), ("--offset", options.offset), ("--origin", options.origin)):
@@ -179,9 +181,11 @@ def import_file(path: Path | str, out: Path | str, test_kind: str, columns: Iter
     """Import the CSV ``path`` as a recording of ``test_kind`` written to ``out`` (MCAP), checked."""
     from recordings.lab_import import read_export
 
-    path = Path(path)
+    path, out = Path(path), Path(out)
     if not path.is_file():
         raise RecordingError(f"{path}: no such CSV file")
+    if out.exists() and not overwrite:
+        raise RecordingError(f"{out}: exists already (pass --overwrite to replace it)")
     match = one_file_layout(path, test_kind, columns, options).match(path)
     meta, data, provenance = read_export(match)
     if notes:

@@ -51,13 +51,14 @@ def _shaker_rows(n=50, dt=0.002, t0=0.0):
 
 
 SHAKER_MAP = ["--column", "acc_floor_g=a_platform:g", "--column", "disp_floor_mm=x_platform:mm",
-              "--column", "acc_seat_g=a_seat:g", "--column", "stroke_mm=z:mm", "--time", "time"]
+              "--column", "acc_seat_g=a_seat:g", "--column", "stroke_mm=z:mm", "--time", "time",
+              "--excitation", "EM3"]  # a shaker run names its excitation
 
 
 def test_tab_separated_shaker_export_in_g_and_mm(tmp_path):
     path = _write(tmp_path, SHAKER_HEAD + _shaker_rows())
     out = tmp_path / "s.mcap"
-    res = cli(str(path), "--test", "shaker", *SHAKER_MAP, "--excitation", "EM3", "--load", "100", "--out", str(out))
+    res = cli(str(path), "--test", "shaker", *SHAKER_MAP, "--load", "100", "--out", str(out))
     assert res.returncode == 0, res.stderr
     rec = recordings.read(out)
     assert rec.meta.sample_rate == pytest.approx(500.0)
@@ -82,7 +83,7 @@ FOUR = SHAKER_MAP[:6]  # a_platform, x_platform, a_seat: the fourth mapping is t
          "column 'disp_floor_mm' has 1 empty"),
         (SHAKER_HEAD + _shaker_rows(5) + "0.0100\t0.1\t\t0.2\t134\n", SHAKER_MAP,
          "column 'disp_floor_mm' has 1 empty"),
-        (SHAKER_HEAD, SHAKER_MAP, "column 'time' is empty"),
+        (SHAKER_HEAD, SHAKER_MAP, "column 'acc_floor_g' is empty"),  # a header and no data: the first column read
         (SHAKER_HEAD + _shaker_rows(5), [*FOUR, "--column", "stroke_mm=z:furlong", "--time", "time"],
          "unknown unit 'furlong'"),
         (SHAKER_HEAD + _shaker_rows(5), [*FOUR, "--column", "stroke_mm=z:bar", "--time", "time"],
@@ -95,7 +96,7 @@ FOUR = SHAKER_MAP[:6]  # a_platform, x_platform, a_seat: the fourth mapping is t
 )
 def test_bad_csv_refused_in_one_line(tmp_path, body, mapping, message):
     path = _write(tmp_path, body)
-    res = cli(str(path), "--test", "shaker", *mapping, "--out", str(tmp_path / "x.mcap"))
+    res = cli(str(path), "--test", "shaker", "--excitation", "EM3", *mapping, "--out", str(tmp_path / "x.mcap"))
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0] and "Traceback" not in res.stderr
@@ -105,7 +106,7 @@ def test_bad_csv_refused_in_one_line(tmp_path, body, mapping, message):
 def test_missing_required_channel_refused(tmp_path):
     path = _write(tmp_path, SHAKER_HEAD + _shaker_rows())
     res = cli(str(path), "--test", "shaker", "--column", "acc_floor_g=a_platform:g", "--time", "time",
-              "--out", str(tmp_path / "x.mcap"))
+              "--excitation", "EM3", "--out", str(tmp_path / "x.mcap"))
     assert res.returncode == 2
     assert "channel 'a_seat' required by a shaker test is missing" in res.stderr
 
@@ -114,7 +115,8 @@ def test_shaker_run_without_platform_displacement_imports(tmp_path):
     """x_platform is optional for a shaker run (catalogue: validation never reads it)."""
     path = _write(tmp_path, SHAKER_HEAD + _shaker_rows())
     res = cli(str(path), "--test", "shaker", "--column", "acc_floor_g=a_platform:g", "--column",
-              "acc_seat_g=a_seat:g", "--column", "stroke_mm=z:mm", "--time", "time", "--out", str(tmp_path / "x.mcap"))
+              "acc_seat_g=a_seat:g", "--column", "stroke_mm=z:mm", "--time", "time", "--excitation", "EM3",
+              "--out", str(tmp_path / "x.mcap"))
     assert res.returncode == 0, res.stderr
     rec = recordings.read(tmp_path / "x.mcap")
     assert set(rec.data.columns) == {"a_platform", "a_seat", "z"}
@@ -146,3 +148,9 @@ def test_a_relative_air_spring_height_is_refused_unless_declared_a_change(tmp_pa
     assert rec.data["z"].iloc[0] == pytest.approx(0.134 - 0.030)  # Appendix A's ride height, the default origin
     assert rec.data["s_d"].iloc[0] == pytest.approx((2 * -30 / 3.13 + 1) * 1e-3, abs=2e-7)  # (2 r + 1) mm
     assert rec.meta.sample_rate == pytest.approx(100.0)
+
+
+def test_a_shaker_run_names_its_excitation(tmp_path):
+    path = _write(tmp_path, SHAKER_HEAD + _shaker_rows())
+    res = cli(str(path), "--test", "shaker", *SHAKER_MAP[:-2], "--out", str(tmp_path / "x.mcap"))
+    assert res.returncode == 2 and "a shaker run needs its excitation (--excitation EM3" in res.stderr
