@@ -17,6 +17,7 @@ import numpy as np
 import seat
 from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
 from identification.stage import Prior, Stage
+from identification.suspension import white_noise_level
 
 NAME = "air_spring"
 
@@ -61,8 +62,9 @@ def _effective_area(slow, p0: float, A_ef: float):
     return fit, gauge, F
 
 
-def _without_relaxation(slow, start: Prior) -> StageResult:
-    """A_ef alone, when the campaign has no relaxation test: α_as is then not determined."""
+def _without_relaxation(slow, start: Prior, why: str | None = None) -> StageResult:
+    """A_ef alone, when the campaign has no relaxation test (or one that cannot carry α_as, ``why``):
+    α_as is then not determined."""
     base = start.parameters
     h = start.placed(slow, "h_as")
     fit, gauge, F = _effective_area(slow, base.p0, base.A_ef)
@@ -77,11 +79,38 @@ def _without_relaxation(slow, start: Prior) -> StageResult:
         ax.set_ylabel("force F [N]")
         ax.legend()
 
-    why = ("no air_spring_relaxation recording: the 1 mHz triangle is nearly isothermal and does not carry the "
-           f"heat transfer; α_as is the starting set's ({base.name})")
+    why = why or ("no air_spring_relaxation recording: the 1 mHz triangle is nearly isothermal and does not carry "
+                  f"the heat transfer; α_as is the starting set's ({base.name})")
     return StageResult(NAME, values, errors, f"effective area (eq. 3):\n{fit.fit_report()}",
                        {"nrmse_force": nrmse(values["A_ef"] * gauge + fit.params["F_0"].value, F)}, [],
                        plot=plot, not_determined={"alpha_as": (None, why)})
+
+
+# α_as needs the relaxation resolved: its pressure change during the hold at least this many times
+# the pressure's noise, and at least this many samples per thermal time constant m c_v/(α_as A_as)
+RELAXATION_SNR = 10.0
+SAMPLES_PER_TIME_CONSTANT = 10.0
+
+
+def _relaxation_unresolved(base: seat.SeatParameters, relax, h: np.ndarray, air_mass: float, alpha: float,
+                           A_ef: float) -> str:
+    """Why the relaxation recording cannot carry α_as (its effect against the noise and the sample
+    rate against the thermal time constant), or "" when it can."""
+    fs = relax.meta.sample_rate
+    c_v = base.R / (base.kappa - 1.0)
+    tau = air_mass * c_v / (alpha * base.A_as)  # s
+    p_model = simulate_pressure(base, h, fs, A_ef, alpha, air_mass)
+    t = relax.data.index.to_numpy()
+    hold = p_model[t > t[0] + 2.0 + float(relax.meta.extra.get("ramp_s", 0.2))]  # after the compression
+    effect = float(abs(hold[0] - hold[-1])) if hold.size else 0.0
+    noise = white_noise_level(relax.data["p_as"].to_numpy())
+    if tau * fs < SAMPLES_PER_TIME_CONSTANT:
+        return (f"the relaxation test samples its thermal time constant ({tau:.3g} s) {tau * fs:.2g} times "
+                f"(needed: {SAMPLES_PER_TIME_CONSTANT:g}) at {fs:g} Hz")
+    if effect < RELAXATION_SNR * noise:
+        return (f"the relaxation's pressure change during the hold ({effect:.0f} Pa) is {effect / noise:.2g} times "
+                f"the pressure's noise ({noise:.0f} Pa r.m.s.; needed: {RELAXATION_SNR:g})")
+    return ""
 
 
 def identify(recs: RecordingSet, start: Prior) -> StageResult:
@@ -100,6 +129,9 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     fit_relax = _pressure_fit(base, h_r, p_r, relax.meta.sample_rate, A_ef, base.alpha_as, vary_alpha=True)
     v_relax, e_relax = check_fit(NAME, fit_relax, ["alpha_as", "air_mass"])
     alpha = v_relax["alpha_as"]
+    unresolved = _relaxation_unresolved(base, relax, h_r, v_relax["air_mass"], alpha, A_ef)
+    if unresolved:
+        return _without_relaxation(slow, start, f"{unresolved}; α_as is the starting set's ({base.name})")
 
     # the pressure model on the slow triangle, with α_as as found; then with α_as free, to show
     # that this test cannot carry it

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import subprocess
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,9 @@ import pytest
 
 import recordings
 import seat
-from identification import stages
+from identification import air_spring, stages
+from identification.common import RecordingSet
+from identification.stage import Prior
 from pipeline.identify import identify
 from recordings import catalogue
 from recordings.virtual_rig import RigConfig, Truth, plan, record, record_runs
@@ -230,3 +233,23 @@ def test_a_campaign_with_fewer_tests_identifies_what_it_determines(ideal_run, tm
     report = (tmp_path / "out" / "report.md").read_text()
     assert report.count("**alpha_as not determined**") == 1 and "## throttle (" in report
     assert "not determined: C, b (no throttle recording" in done.stdout
+
+
+def test_a_relaxation_too_coarse_for_its_time_constant_leaves_alpha_as_not_determined(tmp_path):
+    """The relaxation at 1 Hz samples its thermal time constant (about 0.7 s) less than once: the
+    stage says so in one line and keeps A_ef (issue 12, item 7); at 100 Hz it gives α_as."""
+    truth = seat.modified()
+    folder = record_runs(tmp_path / "r", Truth.from_modified(truth), RigConfig.noise_only(seed=3),
+                         ("air_spring", "air_spring_relaxation"))
+    fine = air_spring.identify(RecordingSet(folder), Prior(truth))
+    assert fine.values["alpha_as"] == pytest.approx(truth.alpha_as, abs=1.96 * fine.stderr["alpha_as"])
+    rec = recordings.read(folder / "air_spring_relaxation.mcap")
+    coarse = rec.data.iloc[::100].copy()
+    coarse.index = coarse.index - coarse.index[0]
+    coarse.attrs["units"] = rec.units
+    recordings.write(folder / "air_spring_relaxation.mcap", replace(rec.meta, sample_rate=1.0), coarse,
+                     overwrite=True)
+    r = air_spring.identify(RecordingSet(folder), Prior(truth))
+    assert set(r.values) == {"A_ef"} and r.values["A_ef"] == fine.values["A_ef"]
+    why = r.not_determined["alpha_as"][1]
+    assert "samples its thermal time constant" in why and "(needed: 10) at 1 Hz" in why
