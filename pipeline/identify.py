@@ -104,8 +104,9 @@ def _toml_string(text: str) -> str:
 
 
 def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[Stage] | None = None,
-                    characterisation: list[str] | None = None) -> str:
-    """The identified parameter file (read back by ``seat.load``)."""
+                    characterisation: list[str] | None = None, start: str | None = None) -> str:
+    """The identified parameter file (read back by ``seat.load``); ``start`` names the starting set
+    when it is not Appendix A's."""
     units = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
     stage_of = {name: r for r in results for name in r.values}
     lines = ["# Identified by `make identify` (pipeline/identify.py); SI units throughout.",
@@ -120,6 +121,10 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
         lines.append(f'{name} = {{ value = {r.values[name]!r}, stderr = {r.stderr[name]!r}, stage = "{r.stage}" }}')
     lines += ["", "[not_identified]  # value and where it comes from"]
     sources = not_identified(registry.STAGES if stages is None else stages)
+    appendix_a = seat.modified()
+    if start is not None:  # a value the starting set changed comes from it, not from Appendix A
+        sources |= {n: f"the starting set ({start})" for n in sources
+                    if getattr(p, n) != getattr(appendix_a, n)}
     sources |= {n: f"not determined by stage {r.stage}: {why}"
                 for r in results for n, (_, why) in r.not_determined.items()}
     for name in NUMERIC:
@@ -220,7 +225,8 @@ def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParamete
                 _figures(completed, out / "figures")
         raise
     tmp = staging(out)
-    (tmp / "parameters.toml").write_text(parameters_toml(p, results, stages, characterisation_files(recs)),
+    (tmp / "parameters.toml").write_text(parameters_toml(p, results, stages, characterisation_files(recs),
+                                                              None if base is None else base.name),
                                          encoding="utf-8")
     (tmp / "covariance.csv").write_text(covariance_csv(results), encoding="utf-8")
     (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")

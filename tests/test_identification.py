@@ -253,3 +253,20 @@ def test_a_relaxation_too_coarse_for_its_time_constant_leaves_alpha_as_not_deter
     assert set(r.values) == {"A_ef"} and r.values["A_ef"] == fine.values["A_ef"]
     why = r.not_determined["alpha_as"][1]
     assert "samples its thermal time constant" in why and "(needed: 10) at 1 Hz" in why
+
+
+def test_start_gives_the_starting_values_and_every_value_not_determined(ideal_run, tmp_path):
+    """`identify --start FILE`: a lab's own set (its reservoir's drawing says 2.0 L) supplies what the
+    recordings do not determine, named as its source; what they determine does not move."""
+    folder = _copy(ideal_run[0], tmp_path / "rec")
+    for name in ("friction_1Hz", "friction_0.1Hz", "buffers_80mm", "buffers_deep"):
+        (folder / f"{name}.mcap").unlink()
+    own = seat.modified().replace(V_add=2.0e-3, d1=4000.0, name="lab drawing")
+    seat.save(own, tmp_path / "own.toml")
+    done = run_pipeline("identify", "--recordings", folder, "--out", tmp_path / "out", "--start", tmp_path / "own.toml")
+    assert done.returncode == 0, done.stderr
+    table = tomllib.loads((tmp_path / "out" / "parameters.toml").read_text())
+    assert table["not_identified"]["V_add"] == {"value": 2.0e-3, "source": "the starting set (lab drawing)"}
+    assert table["not_identified"]["alpha_add"]["source"].startswith("Appendix A")  # unchanged by the set
+    d1 = table["identified"]["d1"]  # started 33 % below the truth, it lands on it
+    assert d1["value"] == pytest.approx(ideal_run[2].d1, rel=1e-6)
