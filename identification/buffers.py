@@ -24,6 +24,7 @@ from identification.common import (
     correlations,
     cycle_frequency,
     nrmse,
+    undetermined,
 )
 from identification.stage import Prior, Stage
 from identification.suspension import load_cell_force, motion_path, white_noise_level
@@ -31,6 +32,19 @@ from seat.forces import buffer_force
 
 NAME = "buffers"
 NAMES = ["k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u"]
+# the stiffness terms: a stroke that barely enters a buffer leaves its cubic term undetermined (it
+# ends at zero), one whose force at the contact is small against the noise its linear term; such a
+# term is held at the starting set's value and said so, rather than the whole campaign refused
+SECONDARY = ("k_d1", "k_d3", "k_u1", "k_u3")
+
+
+def _weak(result) -> dict[str, str]:
+    """The stiffness terms the fit leaves undetermined, with what it found."""
+    out = {n: "it ends at zero, its lower bound" for n in SECONDARY
+           if result.params[n].value <= 1e-9 * result.params[n].max}
+    for n, e in undetermined(NAME, result, [n for n in SECONDARY if n not in out]).items():
+        out[n] = e.found
+    return out
 
 
 def _buffer_data(runs, prior: seat.SeatParameters, z_readings: list[np.ndarray], forces: list[np.ndarray]):
@@ -127,10 +141,30 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     fits = [lmfit.minimize(residual, make_params(d_d0 + e, d_u0 - e), args=(data,), method="least_squares",
                            x_scale="jac") for e in CONTACT_STARTS]
     result = min(fits, key=lambda f: f.chisqr)
-    values, errors = check_fit(NAME, result, NAMES)
-    replicates = _bootstrap(result, runs, data, prior, friction_samples or {}, residual)
-    spread = bootstrap_spread(replicates)
-    errors = {n: max(errors[n], float(spread[k])) for k, n in enumerate(NAMES)}
+    weak: dict[str, str] = {}
+    while True:  # a term the strokes do not determine is held at the starting set's value, and the rest refitted
+        new = _weak(result)
+        if not new:
+            found = [n for n in NAMES if n not in weak]
+            values, errors = check_fit(NAME, result, found)
+            values |= {n: getattr(prior, n) for n in weak}  # the model's force uses them; they are not reported
+            replicates = _bootstrap(result, runs, data, prior, friction_samples or {}, residual)
+            spread = bootstrap_spread(replicates)
+            errors = {n: max(errors[n], float(spread[k])) for k, n in enumerate(NAMES) if n in found}
+            new = {n: f"{values[n]:.4g} ± {errors[n]:.2g} with the bootstrap's spread, over half the value"
+                   for n in SECONDARY if n in found and errors[n] > 0.5 * abs(values[n])}
+            if not new:
+                break
+        weak |= new
+        for buffer, terms in (("bottom", ("k_d1", "k_d3")), ("top", ("k_u1", "k_u3"))):
+            if set(terms) <= set(weak):
+                raise IdentificationError(NAME, f"the strokes enter the {buffer} buffer too little to determine "
+                                                f"either of its terms ({terms[0]}: {weak[terms[0]]}; {terms[1]}: "
+                                                f"{weak[terms[1]]}); stroke deeper, e.g. a run to 2 kN")
+        held = result.params.copy()
+        for name in weak:
+            held[name].set(value=getattr(prior, name), vary=False)
+        result = lmfit.minimize(residual, held, args=(data,), method="least_squares", x_scale="jac")
     paper_only = lmfit.minimize(residual, make_params(), args=(data[:1],), method="least_squares", x_scale="jac")
 
     fits, windows = [], []
@@ -159,8 +193,11 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
              f"with the deeper run: {describe(result)}"]
     report = (f"both runs:\n{lmfit.fit_report(result)}\n\nthe paper's ±80 mm run alone:\n"
               f"{lmfit.fit_report(paper_only)}")
-    return StageResult(NAME, values, errors, report, goodness, [], correlations=correlations(result, NAMES),
-                       notes=notes, plot=plot, samples={n: replicates[:, k] for k, n in enumerate(NAMES)})
+    not_determined = {n: (values.pop(n), f"the buffer strokes do not determine it ({why}): the starting set's "
+                                         f"({prior.name}) is held") for n, why in weak.items()}
+    return StageResult(NAME, values, errors, report, goodness, [], correlations=correlations(result, found),
+                       notes=notes, plot=plot, samples={n: replicates[:, k] for k, n in enumerate(NAMES)},
+                       not_determined=not_determined)
 
 
 STAGE = Stage(NAME, "eqs. 9-11 (restoring signs), §3.4, Fig. 6", {"buffers": ("F", "z", "p_as")}, tuple(NAMES),

@@ -24,6 +24,27 @@ class IdentificationError(RuntimeError):
         self.stage = stage
 
 
+class UndeterminedError(IdentificationError):
+    """A parameter the recording does not determine: its standard error over half its value, or
+    not estimable (``stderr`` NaN)."""
+
+    def __init__(self, stage: str, name: str, value: float, stderr: float):
+        if math.isnan(stderr):
+            text = f"the standard error of {name} cannot be estimated (the recording may not excite it)"
+        else:
+            text = (f"{name} is not determined by the recording ({value:.4g} ± {stderr:.2g}); check that the test "
+                    "moved what it should")
+        super().__init__(stage, text)
+        self.name, self.value, self.stderr = name, value, stderr
+
+    @property
+    def found(self) -> str:
+        """What the fit found, in a few words."""
+        if math.isnan(self.stderr):
+            return f"{self.value:.4g} without an estimable standard error"
+        return f"{self.value:.4g} ± {self.stderr:.2g}, the standard error over half the value"
+
+
 @dataclass
 class StageResult:
     """One stage's identified values (SI) with standard errors, and how well the model fits."""
@@ -148,12 +169,10 @@ def check_fit(stage: str, result: lmfit.minimizer.MinimizerResult | lmfit.model.
             values[name], errors[name] = float(par.value), 0.0
             continue
         if par.stderr is None or not math.isfinite(par.stderr) or par.stderr < 0:
-            raise IdentificationError(stage, f"the standard error of {name} cannot be estimated "
-                                             "(the recording may not excite it)")
+            raise UndeterminedError(stage, name, float(par.value), math.nan)
         stderr = float(par.stderr) * inflation
         if name not in may_be_zero and stderr > 0.5 * abs(par.value):
-            raise IdentificationError(stage, f"{name} is not determined by the recording ({par.value:.4g} ± "
-                                             f"{stderr:.2g}); check that the test moved what it should")
+            raise UndeterminedError(stage, name, float(par.value), stderr)
         values[name], errors[name] = float(par.value), stderr
     return values, errors
 
@@ -173,6 +192,18 @@ def covariance(result: StageResult) -> tuple[list[str], np.ndarray]:
                 i, j = names.index(a), names.index(b)
                 corr[i, j] = corr[j, i] = c
     return names, corr * np.outer(err, err)
+
+
+def undetermined(stage: str, result, names: list[str]) -> dict[str, UndeterminedError]:
+    """Those of ``names`` the fit leaves undetermined (check_fit's criterion), with what it found;
+    every other failure of check_fit is raised."""
+    out = {}
+    for name in names:
+        try:
+            check_fit(stage, result, [name])
+        except UndeterminedError as exc:
+            out[name] = exc
+    return out
 
 
 def correlations(result, names: list[str]) -> dict[tuple[str, str], float]:

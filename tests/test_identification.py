@@ -13,7 +13,7 @@ import pytest
 
 import recordings
 import seat
-from identification import air_spring, stages
+from identification import air_spring, buffers, stages
 from identification.common import RecordingSet
 from identification.stage import Prior
 from pipeline.identify import identify
@@ -270,3 +270,22 @@ def test_start_gives_the_starting_values_and_every_value_not_determined(ideal_ru
     assert table["not_identified"]["alpha_add"]["source"].startswith("Appendix A")  # unchanged by the set
     d1 = table["identified"]["d1"]  # started 33 % below the truth, it lands on it
     assert d1["value"] == pytest.approx(ideal_run[2].d1, rel=1e-6)
+
+
+def test_a_stroke_that_barely_enters_the_buffers_holds_what_it_cannot_determine(tmp_path):
+    """Both buffer runs enter each buffer by 1-1.3 mm only, where the cubic terms make under 2 N: the
+    stage holds each term its strokes leave undetermined at the starting set's value and says so
+    (issue 12, item 7), and what it reports covers the truth within ±1.96 σ."""
+    truth = seat.modified()
+    half = (truth.d_u - truth.d_d) / 2
+    for k, enter in enumerate((0.001, 0.0013), 1):
+        run = plan(RigConfig())[0].__class__(
+            f"b{k}", "buffers", "conventional", 100.0, 50.0, run=k,
+            figures=dict(catalogue.KINDS["buffers"].figures) | {"amplitude_m": half + enter, "frequency_hz": 4e-3})
+        meta, data = record(run, Truth.from_modified(truth), RigConfig.noise_only(seed=4))
+        recordings.write(tmp_path / f"b{k}.mcap", meta, data)
+    r = buffers.identify(RecordingSet(tmp_path), Prior(truth))
+    assert "k_d3" in r.not_determined and "the buffer strokes do not determine it" in r.not_determined["k_d3"][1]
+    assert set(r.values) | set(r.not_determined) == set(buffers.NAMES)
+    for name, value in r.values.items():
+        assert abs(value - getattr(truth, name)) <= 1.96 * r.stderr[name], (name, value, r.stderr[name])
