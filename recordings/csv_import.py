@@ -184,6 +184,8 @@ def import_file(path: Path | str, out: Path | str, test_kind: str, columns: Iter
     path, out = Path(path), Path(out)
     if not path.is_file():
         raise RecordingError(f"{path}: no such CSV file")
+    if out.is_dir():
+        raise RecordingError(f"{out}: is a folder; --out names the recording (.mcap) to write")
     if out.exists() and not overwrite:
         raise RecordingError(f"{out}: exists already (pass --overwrite to replace it)")
     match = one_file_layout(path, test_kind, columns, options).match(path)

@@ -167,6 +167,8 @@ class Layout:
 
         f = rule.fields
         load = number(f.get("load_kg", 0.0), "load_kg")
+        if load < 0:
+            raise RecordingError(f"{where}: load_kg = {load:g} is negative")
         load_is = f.get("load_is", LOAD_ON_SEAT)
         m_s = SUSPENSION_MASS
         if load_is == MOVING_MASS:
@@ -213,8 +215,10 @@ def _reading(table: dict[str, Any], base: Reading, where: str) -> Reading:
             ok = isinstance(value, bool) if kind is bool else (
                 isinstance(value, (int, float)) and not isinstance(value, bool) if kind is float else
                 isinstance(value, kind) and not isinstance(value, bool))
-            if not ok or (kind in (int, float) and value < 0):
+            if not ok or (kind in (int, float) and not (math.isfinite(value) and value >= 0)):
                 raise RecordingError(f"{where}: {key} = {value!r} is not a valid {kind.__name__}")
+            if key in ("delimiter", "decimal") and len(value) != 1:
+                raise RecordingError(f"{where}: {key} = {value!r} must be one character")
             changes[attr] = float(value) if kind is float else value
     if "encoding" in changes:
         try:

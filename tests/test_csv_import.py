@@ -154,3 +154,22 @@ def test_a_shaker_run_names_its_excitation(tmp_path):
     path = _write(tmp_path, SHAKER_HEAD + _shaker_rows())
     res = cli(str(path), "--test", "shaker", *SHAKER_MAP[:-2], "--out", str(tmp_path / "x.mcap"))
     assert res.returncode == 2 and "a shaker run needs its excitation (--excitation EM3" in res.stderr
+
+
+@pytest.mark.parametrize(("option", "message"), [
+    (["--decimal", ""], "decimal = '' must be one character"),
+    (["--p0", "nan"], "p0_pa = nan is not a valid float"),
+    (["--tolerance", "nan"], "tolerance = nan is not a valid float"),
+    (["--load", "-100"], "load_kg = -100 is negative"),
+    (["--load", "inf"], "load_kg = inf is not a finite number"),
+    (["--out", "."], ": is a folder; --out names the recording (.mcap) to write"),
+])
+def test_a_bad_option_is_one_line(tmp_path, option, message):
+    """Options a careful user can get wrong (issue 13's list): one line, exit 2, nothing written."""
+    args = [str(EXAMPLE), "--test", "friction", "--time", "Zeit [ms]", "--time-unit", "ms", "--decimal", ",",
+            "--column", "Weg [mm]=z:mm", "--column", "Kraft [kN]=F:kN", "--column", "Druck [barg]=p_as:barg",
+            "--out", str(tmp_path / "x.mcap"), *option]
+    res = cli(*args)
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
+    assert message in res.stderr
+    assert not (tmp_path / "x.mcap").exists()
