@@ -107,11 +107,45 @@ class RecordingSet:
         out = []
         for path in sorted(paths, key=lambda p: (self.meta[p].run, p.name)):
             try:
-                out.append(recordings.read(path))
+                rec = recordings.read(path)
             except RecordingError as exc:
                 raise IdentificationError(stage, str(exc)) from None
+            problem = usable(rec)
+            if problem:
+                raise IdentificationError(stage, f"{path}: {problem}")
+            out.append(rec)
             self.used.append(path)
         return out
+
+
+MIN_SAMPLES = 100  # a characterisation recording with fewer cannot carry a fit's shape
+SAMPLES_PER_CYCLE = 40  # the motion path is low-passed at 20 x the test's rate (identification.suspension)
+
+
+def usable(rec: recordings.Recording) -> str:
+    """What makes a characterisation recording unusable for a fit, or "" (non-finite samples, too few
+    samples, a stated cycle rate that is not a positive number or that the sample rate cannot resolve)."""
+    n = len(rec.data)
+    if n < MIN_SAMPLES:
+        return f"{n} samples; a characterisation test needs at least {MIN_SAMPLES}"
+    for channel in rec.data.columns:
+        x = rec.data[channel].to_numpy()
+        bad = np.flatnonzero(~np.isfinite(x))
+        if bad.size:
+            return (f"channel {channel!r} has {bad.size} samples not finite (the first at t = "
+                    f"{float(rec.data.index[bad[0]]):.6g} s)")
+    stated = rec.meta.extra.get("frequency_hz")
+    if stated is not None:
+        try:
+            f = float(stated)
+        except ValueError:
+            f = math.nan
+        if not (math.isfinite(f) and f > 0):
+            return f"frequency_hz = {stated!r} is not a positive number"
+        if rec.meta.sample_rate < SAMPLES_PER_CYCLE * f:
+            return (f"sampled at {rec.meta.sample_rate:g} Hz, under {SAMPLES_PER_CYCLE} samples per cycle of its "
+                    f"{f:g} Hz (a time column in ms read as s?)")
+    return ""
 
 
 def bootstrap_spread(replicates: np.ndarray) -> np.ndarray:

@@ -9,12 +9,13 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import recordings
 import seat
 from identification import air_spring, buffers, stages
-from identification.common import RecordingSet
+from identification.common import IdentificationError, RecordingSet
 from identification.stage import Prior
 from pipeline.identify import identify
 from recordings import catalogue
@@ -289,3 +290,29 @@ def test_a_stroke_that_barely_enters_the_buffers_holds_what_it_cannot_determine(
     assert set(r.values) | set(r.not_determined) == set(buffers.NAMES)
     for name, value in r.values.items():
         assert abs(value - getattr(truth, name)) <= 1.96 * r.stderr[name], (name, value, r.stderr[name])
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"rows": 50}, "50 samples; a characterisation test needs at least 100"),
+    ({"nan_at": 7}, "channel 'z' has 1 samples not finite (the first at t = 0.007 s)"),
+    ({"frequency_hz": "nan"}, "frequency_hz = 'nan' is not a positive number"),
+    ({"frequency_hz": "1", "fs": 1.0}, "sampled at 1 Hz, under 40 samples per cycle of its 1 Hz (a time column in ms "
+                                       "read as s?)"),
+])
+def test_a_recording_a_fit_cannot_use_is_one_line(tmp_path, change, message):
+    """NaN samples, a 2-sample import, a stated rate of "nan", a time column in ms read as s (issue
+    13's tracebacks and hang): the stage refuses in one line naming the file."""
+    fs = change.get("fs", 1000.0)
+    n = change.get("rows", 2000)
+    z = 0.134 + 0.002 * np.sin(2 * np.pi * np.arange(n) / fs)
+    if "nan_at" in change:
+        z[change["nan_at"]] = np.nan
+    data = pd.DataFrame({"F": np.full(n, 1050.0), "z": z, "p_as": np.full(n, 5e5)},
+                        index=pd.Index(np.arange(n) / fs, name="t"))
+    data.attrs["units"] = {"F": "N", "z": "m", "p_as": "Pa"}
+    extra = {"frequency_hz": change["frequency_hz"]} if "frequency_hz" in change else {}
+    meta = recordings.TestMeta("friction", "conventional", 100.0, fs, extra=extra)
+    recordings.write(tmp_path / "friction.mcap", meta, data)
+    with pytest.raises(IdentificationError) as caught:
+        RecordingSet(tmp_path).find("friction", "friction")
+    assert str(caught.value) == f"stage friction: {tmp_path / 'friction.mcap'}: {message}"
