@@ -13,7 +13,7 @@ import numpy as np
 from scipy import stats
 
 import recordings
-from recordings import RecordingError
+from recordings import RecordingError, catalogue
 
 
 class IdentificationError(RuntimeError):
@@ -134,6 +134,8 @@ def usable(rec: recordings.Recording) -> str:
         if bad.size:
             return (f"channel {channel!r} has {bad.size} samples not finite (the first at t = "
                     f"{float(rec.data.index[bad[0]]):.6g} s)")
+        for problem in catalogue.physical_problems(channel, x):  # implausibly large, or not positive
+            return problem
     stated = rec.meta.extra.get("frequency_hz")
     if stated is not None:
         try:

@@ -64,10 +64,28 @@ POSITIVE: dict[str, str] = {
 }
 
 
+# the largest magnitude a reading of a seat suspension's channel can have, SI: an order above what
+# any seat test reaches (travel 0.15 m, accelerations 30 m/s², forces 10 kN, pressures 12 bar);
+# a reading beyond it is a unit or a transducer fault, not a measurement
+PLAUSIBLE: dict[str, float] = {"z": 1.0, "h_as": 1.0, "s_d": 1.0, "x_platform": 1.0, "v_d": 20.0,
+                               "a_platform": 500.0, "a_seat": 500.0, "F": 1e5, "F_d": 1e5,
+                               "p_as": 1e7, "p_add": 1e7, "mdot": 1.0}
+
+
 def physical_problems(channel: str, x) -> list[str]:
-    """What is physically impossible in the SI readings ``x`` of ``channel`` (empty when nothing)."""
-    if channel in POSITIVE and x.size and float(x.min()) <= 0.0:
-        unit = CHANNELS[channel].unit
+    """What is impossible in the SI readings ``x`` of ``channel``: samples not finite, a magnitude
+    beyond :data:`PLAUSIBLE`, a non-positive reading of a :data:`POSITIVE` channel (empty when nothing)."""
+    if not x.size:
+        return []
+    unit = CHANNELS[channel].unit if channel in CHANNELS else ""
+    bad = int((~(x == x)).sum() + (abs(x) == float("inf")).sum())
+    if bad:
+        return [f"channel {channel!r} has {bad} samples not finite"]
+    largest = float(abs(x).max())
+    if channel in PLAUSIBLE and largest > PLAUSIBLE[channel]:
+        return [f"channel {channel!r} reads {largest:.6g} {unit}, beyond any seat test's ({PLAUSIBLE[channel]:g} "
+                f"{unit}): a unit or a transducer fault?"]
+    if channel in POSITIVE and float(x.min()) <= 0.0:
         return [f"channel {channel!r} reads down to {float(x.min()):.6g} {unit}: {POSITIVE[channel]}"]
     return []
 

@@ -6,11 +6,13 @@ from __future__ import annotations
 import csv
 import shutil
 import subprocess
+import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import recordings
 import seat
 from pipeline.validate import OUTPUTS, run, write
 from pipeline.validation_figures import figures
@@ -280,3 +282,29 @@ def test_an_undeclared_excitation_in_a_campaign_is_one_line(tmp_path):
     assert done.returncode == 2 and done.stderr.count("\n") == 1
     assert "excitation 'WNP_lab' is neither a class of ISO 7096 nor the paper's WNP; declare it as " \
            "[excitations.WNP_lab]" in done.stderr
+
+
+@pytest.mark.parametrize(("channel", "value", "message"), [
+    ("a_seat", np.nan, "channel 'a_seat' has 1 samples not finite"),
+    ("z", np.inf, "channel 'z' has 1 samples not finite"),
+    ("a_seat", 1e300, "channel 'a_seat' reads 1e+300 m/s^2, beyond any seat test's (500 m/s^2)"),
+])
+def test_a_shaker_run_with_impossible_samples_is_refused_not_published(tmp_path, channel, value, message):
+    """NaN, inf or 1e300 in a shaker run (issue 13): one line naming the file and the channel, exit 2,
+    no table1.csv with nan in it."""
+    rec_dir = record_runs(tmp_path / "rec", Truth.from_modified(seat.modified()),
+                          RigConfig.for_campaign(campaign.parse(tomllib.loads(
+                              LAB_CAMPAIGN.replace("shaker_duration_s = 30.0", "shaker_duration_s = 20.0")), "lab"),
+                              seed=7), ("shaker",))
+    path = sorted(rec_dir.glob("*.mcap"))[0]
+    rec = recordings.read(path)
+    data = rec.data.copy()
+    data.iloc[100, data.columns.get_loc(channel)] = value
+    data.attrs["units"] = rec.units
+    recordings.write(path, rec.meta, data, overwrite=True)
+    seat.save(seat.modified(), tmp_path / "p.toml")
+    done = cli("validate", "--recordings", str(rec_dir), "--parameters", str(tmp_path / "p.toml"), "--samples", "0",
+               "--out", str(tmp_path / "val"))
+    assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+    assert f"{path}: {message}" in done.stderr
+    assert not (tmp_path / "val" / "table1.csv").exists()

@@ -10,7 +10,7 @@ import recordings
 import seat
 from recordings import catalogue
 from validation.metrics import resonance
-from validation.shaker import STAGE, ValidationError, seat_for, simulate_run
+from validation.shaker import STAGE, ValidationError, readable, seat_for, simulate_run
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,7 @@ def damping_test(path: Path, p: seat.SeatParameters) -> Resonance:
     for c in catalogue.KINDS[catalogue.DAMPING].required:
         if c not in rec.data.columns:
             raise ValidationError(STAGE, f"{path}: damping recording lacks channel {c}")
+    readable(rec, path)
     fs, a_p = rec.meta.sample_rate, rec.data["a_platform"].to_numpy()
     a_sim, _ = simulate_run(seat_for(p, rec.meta), a_p, fs, rec.meta.load_mass)
     # within the sweep's range: outside it the platform carries no motion to divide by

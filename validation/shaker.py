@@ -115,6 +115,14 @@ def simulate_run(p: seat.SeatParameters, platform_acc: np.ndarray, fs: float, lo
     return out["x_ddot"].to_numpy(), out["z"].to_numpy()
 
 
+def readable(rec: recordings.Recording, path: Path) -> None:
+    """Refuse a recording with samples no measurement can have (not finite, implausibly large): a
+    result computed from them would be published as NaN or nonsense."""
+    for channel in rec.data.columns:
+        for problem in catalogue.physical_problems(channel, rec.data[channel].to_numpy()):
+            raise ValidationError(STAGE, f"{path}: {problem}")
+
+
 def compare(path: Path, p: seat.SeatParameters, classes: dict[str, InputClass] = CLASSES) -> RunComparison:
     """Measured against simulated for the shaker recording at ``path``; its input checked against
     its excitation's class in ``classes`` (ISO 7096's and WNP, and a campaign's own)."""
@@ -125,6 +133,7 @@ def compare(path: Path, p: seat.SeatParameters, classes: dict[str, InputClass] =
     missing = [c for c in REQUIRED if c not in rec.data.columns]
     if missing:
         raise ValidationError(STAGE, f"{path}: shaker recording lacks channel(s) {', '.join(missing)}")
+    readable(rec, path)
     fs, load = rec.meta.sample_rate, rec.meta.load_mass
     if not load > 0:
         raise ValidationError(STAGE, f"{path}: load_mass {load!r} kg; a shaker run needs the seat's load")
