@@ -149,11 +149,14 @@ def _values_si(table: dict[str, Any], origin: str) -> dict[str, float]:
         else:
             value, unit = raw, UNITS[name]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(f"{origin}: parameter {name}: must be a number, got {value!r}")
+            raise ParameterError(f"{origin}: parameter {name}: must be a number, got {value!r:.40}")
         try:
             out[name] = to_si(float(value), str(unit), UNITS[name])
         except UnitError as exc:
             raise ParameterError(f"{origin}: parameter {name}: {exc}") from None
+        except OverflowError:
+            raise ParameterError(f"{origin}: parameter {name}: {str(value)[:20]}... is too large for a "
+                                 "number") from None
     return out
 
 
@@ -259,11 +262,15 @@ def load(path: Path | str) -> SeatParameters:
     must be given; those it does not have (r_lam) default to seats.toml's ``[model]``.
     """
     table = _read_toml(path)
-    head = table.get("seat", {})
     # identification's files add what each value rests on; the parameter set is [seat] and [parameters]
     unknown = set(table) - {"seat", "parameters", "identified", "not_identified", "provenance"}
     if unknown:
         raise ParameterError(f"{path}: unknown section [{sorted(unknown)[0]}]")
+    for section, entry in table.items():
+        if not isinstance(entry, dict):
+            raise ParameterError(f"{path}: {section} must be a table ([{section}]), not {type(entry).__name__} "
+                                 f"{entry!r:.40}")
+    head = table.get("seat", {})
     values: dict[str, Any] = dict(model_defaults())
     if "base" in head:
         try:

@@ -123,6 +123,12 @@ def test_linear_damper_is_accepted():
         ('[seat]\nbase = "nosuchseat"\n', "unknown seat 'nosuchseat'"),
         ('[seat]\nbase = "conventional"\nreservoir = "yes"\n', "reservoir must be true or false"),
         ('[seat\n', "not valid TOML"),
+        # issue 13's tracebacks: sections that are not tables, a number too large for a float
+        ("seat = 5\n", "seat must be a table ([seat]), not int 5"),
+        ("seat = [1, 2]\n", "seat must be a table ([seat]), not list [1, 2]"),
+        ("parameters = 1\n", "parameters must be a table ([parameters]), not int 1"),
+        ('[seat]\nbase = "conventional"\n[parameters]\nm = ' + "9" * 400 + "\n",
+         "parameter m: 99999999999999999999... is too large for a number"),
     ],
 )
 def test_bad_files_refused_in_one_line(tmp_path, body, message):
