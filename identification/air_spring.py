@@ -149,7 +149,7 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     # a 10x change of α_as moves the slow test's pressure by this much [Pa]
     p_tenfold = simulate_pressure(base, h_s, fs_s, A_ef, 10 * alpha, fit_slow.params["air_mass"].value)
     sensitivity = float(np.max(np.abs(p_tenfold - p_model_slow)))
-    hold = relax.data.index.to_numpy() > relax.data.index[0] + 2.0 + 0.2  # after the compression
+    hold = relax.data.index.to_numpy() > relax.data.index[0] + 2.0 + float(relax.meta.extra.get("ramp_s", 0.2))
     if free.stderr is None or not np.isfinite(free.stderr):
         carried = "its standard error cannot even be estimated there"
     else:

@@ -18,6 +18,7 @@ import numpy as np
 
 import seat
 from identification.common import (
+    IdentificationError,
     RecordingSet,
     StageResult,
     bootstrap_spread,
@@ -28,6 +29,7 @@ from identification.common import (
 )
 from identification.stage import Prior, Stage
 from identification.suspension import load_cell_force, motion_path, white_noise_level
+from seat.forces import suspension_force
 from seat.parameters import BOUC_WEN
 
 NAME = "friction"
@@ -49,6 +51,25 @@ def resolution(runs) -> tuple[float, float, float]:
     return max(noise, step), noise, step
 
 
+# the friction force cannot exceed its saturation force: a load cell whose median reads more than
+# this many times the starting set's k_ff/(β+γ) above what the air spring, damper and buffers
+# carry is not measuring friction (a gauge pressure read as absolute moves it by A_ef·1 bar/δ_as, 250 N)
+BALANCE_LIMIT = 3.0
+
+
+def _force_balance(prior: seat.SeatParameters, z, v_smooth, p_as, F, run: int) -> None:
+    """Refuse a friction run whose load cell and air spring disagree by more than friction can."""
+    rest = F - suspension_force(z, v_smooth, np.zeros_like(z), p_as, prior.A_ef, prior.delta_as, prior.p0,
+                                prior.d1, prior.d2, prior.d3, prior.delta_d, prior.k_d1, prior.k_d3, prior.k_u1,
+                                prior.k_u3, prior.d_d, prior.d_u)
+    offset, limit = float(np.median(rest)), BALANCE_LIMIT * prior.friction_saturation
+    if abs(offset) > limit:
+        raise IdentificationError(NAME, f"friction run {run}: the load cell's median force is {offset:+.0f} N from "
+                                        f"what the air spring (its measured pressure less p0 = {prior.p0:g} Pa), the "
+                                        f"damper and the buffers carry, more than friction can ({limit:.0f} N); is "
+                                        "p_as gauge or absolute, and has the load cell an offset?")
+
+
 def identify(recs: RecordingSet, start: Prior) -> StageResult:
     """``start.parameters`` carries the earlier stages' values (A_ef, δ_as, h0, d1-d3, δ_d)."""
     prior = start.parameters
@@ -61,6 +82,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         z, v, v_smooth = motion_path(r.data["z"].to_numpy(), fs, cycle_frequency(r, "z"))
         data.append((z, v, v_smooth, r.data["p_as"].to_numpy(), r.data["F"].to_numpy(), fs))
     scale = float(np.std(np.concatenate([d[4] for d in data])))
+    for (z, _, vs, pa, F, _), r in zip(data, runs, strict=True):
+        _force_balance(prior, z, vs, pa, F, r.meta.run)
 
     params = lmfit.Parameters()
     params.add("k_ff", value=prior.k_ff, min=1e3, max=1e7)

@@ -213,8 +213,13 @@ def _stale(parameters: Path, folder: Path) -> str:
     try:
         provenance = tomllib.loads(parameters.read_text(encoding="utf-8"))["provenance"]
         inputs = provenance["inputs"]
-    except (tomllib.TOMLDecodeError, KeyError) as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, KeyError, TypeError) as exc:
         return f"{parameters} has no provenance ({exc})"
+    well_formed = (isinstance(inputs, list) and all(isinstance(i, dict) and isinstance(i.get("file"), str)
+                                                     and isinstance(i.get("sha256"), str) for i in inputs)
+                   and isinstance(provenance.get("characterisation", []), list))
+    if not well_formed:
+        return f"{parameters}: its [provenance] is malformed (inputs = [{{ file, sha256 }}, ...])"
     try:
         seat.load(parameters)
     except seat.ParameterError as exc:

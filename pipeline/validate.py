@@ -279,7 +279,7 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
         out += [f"| {r.path.name} | {r.seat} | {r.load:g} | {r.f_measured:.3f} | {r.H_measured:.3f} | "
                 f"{r.f_simulated:.3f} | {r.H_simulated:.3f} |" for r in v.resonances]
     out += ["", "## Figures", ""]
-    for name, caption, _draw in figures(v.campaign):
+    for name, caption, _draw in figures(v.campaign, v.conditions):
         out += [f"![{caption}](figures/{name})", ""]
     return "\n".join(out)
 

@@ -55,7 +55,7 @@ def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, .
         row[0].semilogy(f[m], g_sim[m], "--", lw=0.9, label="seat, simulated")
         row[0].set_ylabel("PSD [(m/s²)²/Hz]")
         row[0].set_title(f"{exc}: acceleration PSDs (mean of {len(c.runs)} runs)")
-        row[0].legend(fontsize=8)
+        _legend(row[0])
         row[1].plot(f[m], ha[m], "-", lw=0.9, label="Ha measured")
         row[1].plot(f[m], ha_sim[m], "--", lw=0.9, label="Ha simulated")
         row[1].plot(f[m], h1[m], ":", lw=0.9, label="|H1| measured")
@@ -63,7 +63,7 @@ def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, .
         row[1].set_yscale("log")
         row[1].set_ylabel("transmissibility, coherence [-]")
         row[1].set_title(f"{exc}: transmissibility")
-        row[1].legend(fontsize=8)
+        _legend(row[1])
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     fig.suptitle(f"Fig. 7: {reference.seat} seat, {reference.load:g} kg, measured against simulated")
@@ -86,17 +86,23 @@ def time_series(conds: list[Condition], reference: Reference, excitations: tuple
         row[0].plot(r.t[w], r.signals["a_seat_sim"][w], "--", lw=0.8, label="seat, simulated")
         row[0].set_ylabel("acceleration [m/s²]")
         row[0].set_title(f"{exc}, {r.path.name}")
-        row[0].legend(fontsize=8)
+        _legend(row[0])
         z, z_sim = r.signals["z"], r.signals["z_sim"]
         row[1].plot(r.t[w], (z[w] - np.mean(z)) * 1e3, lw=0.8, label="measured")
         row[1].plot(r.t[w], (z_sim[w] - np.mean(z_sim)) * 1e3, "--", lw=0.8, label="simulated")
         row[1].set_ylabel("relative displacement - mean [mm]")
-        row[1].legend(fontsize=8)
+        _legend(row[1])
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def _legend(ax) -> None:
+    """A legend where the axes drew something to label (a condition not run draws nothing)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
 
 
 def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tuple[str, ...], load: float,
@@ -121,7 +127,7 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
         row[1].axvline(comparison.band[1], color="0.7", lw=0.7)
         row[1].set_title(f"{exc}: measured transmissibility")
         for ax in row:
-            ax.legend(fontsize=8)
+            _legend(ax)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     fig.suptitle(title)
@@ -130,8 +136,10 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
     plt.close(fig)
 
 
-def figures(campaign: Campaign) -> list[tuple[str, str, Callable[[list[Condition], Path], None]]]:
-    """(file name, caption, drawing) of every figure ``make validate`` draws for ``campaign``."""
+def figures(campaign: Campaign, conds: list[Condition] | None = None
+            ) -> list[tuple[str, str, Callable[[list[Condition], Path], None]]]:
+    """(file name, caption, drawing) of every figure ``make validate`` draws for ``campaign``; given
+    the conditions recorded, only the comparison's loads at which both of its seats were run."""
     ref, exc = campaign.reference, campaign.excitations
     tag = f"{ref.seat}_{ref.load:g}kg"
     out: list[tuple[str, str, Callable[[list[Condition], Path], None]]] = [
@@ -140,6 +148,9 @@ def figures(campaign: Campaign) -> list[tuple[str, str, Callable[[list[Condition
     cmp = campaign.comparison
     if cmp is not None:
         for k, load in enumerate(cmp.loads):
+            if conds is not None and not all(any(c.seat == name and c.load == load for c in conds)
+                                             for name in (cmp.baseline, cmp.candidate)):
+                continue  # a condition not run gets no empty figure
             title = f"Fig. {15 + k}: {cmp.baseline} against {cmp.candidate}, {load:g} kg"
 
             def draw(conds, path, load=load, title=title):
@@ -152,5 +163,5 @@ def figures(campaign: Campaign) -> list[tuple[str, str, Callable[[list[Condition
 def draw_all(v, folder: Path) -> None:
     """Every figure of :func:`figures` for the validation ``v`` into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
-    for name, _caption, draw in figures(v.campaign):
+    for name, _caption, draw in figures(v.campaign, v.conditions):
         draw(v.conditions, folder / name)

@@ -56,8 +56,13 @@ def _ranges(rec: Recording) -> dict[str, tuple[float, float]]:
         table = tomllib.loads(blob.decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError):
         return {}
-    return {k: (float(v["range"][0]), float(v["range"][1])) for k, v in table.items()
-            if isinstance(v, dict) and "range" in v}
+    out = {}
+    for k, v in table.items():
+        r = v.get("range") if isinstance(v, dict) else None
+        if isinstance(r, list) and len(r) == 2 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                       for x in r):
+            out[k] = (float(r[0]), float(r[1]))  # a malformed range is no range: the clipping check is skipped
+    return out
 
 
 def _excitation(rec: Recording, classes: dict[str, excitation.InputClass] | None = None

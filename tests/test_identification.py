@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import re
 import subprocess
 import tomllib
 from dataclasses import replace
@@ -14,7 +15,7 @@ import pytest
 
 import recordings
 import seat
-from identification import air_spring, buffers, stages
+from identification import air_spring, buffers, friction, stages
 from identification.common import IdentificationError, RecordingSet
 from identification.stage import Prior
 from pipeline.identify import identify
@@ -316,3 +317,23 @@ def test_a_recording_a_fit_cannot_use_is_one_line(tmp_path, change, message):
     with pytest.raises(IdentificationError) as caught:
         RecordingSet(tmp_path).find("friction", "friction")
     assert str(caught.value) == f"stage friction: {tmp_path / 'friction.mcap'}: {message}"
+
+
+def test_a_gauge_pressure_read_as_absolute_is_named_not_fitted(tmp_path):
+    """A friction run whose p_as is a bar low (psig declared as psi, the new user's trial): the load
+    cell and the air spring disagree by about A_ef·1 bar/δ_as = 250 N, more than friction can carry
+    (3 × the saturation force); the stage says so instead of fitting a nonsense loop."""
+    truth = seat.modified()
+    folder = record_runs(tmp_path / "r", Truth.from_modified(truth), RigConfig.noise_only(seed=5), ("friction",))
+    for path in folder.glob("*.mcap"):
+        rec = recordings.read(path)
+        data = rec.data.copy()
+        data["p_as"] = data["p_as"] - 1.01325e5
+        data.attrs["units"] = rec.units
+        recordings.write(path, rec.meta, data, overwrite=True)
+    with pytest.raises(IdentificationError) as caught:
+        friction.identify(RecordingSet(folder), Prior(truth))
+    found = re.search(r"friction run 1: the load cell's median force is \+(\d+) N", str(caught.value))
+    expected = truth.A_ef * 1.01325e5 / truth.delta_as  # eq. 3 at the seat: 252 N
+    assert found and abs(int(found.group(1)) - expected) < 0.05 * expected, str(caught.value)
+    assert "is p_as gauge or absolute" in str(caught.value)

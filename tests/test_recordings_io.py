@@ -183,3 +183,15 @@ def test_write_refuses_bad_frames(tmp_path):
         recordings.write(tmp_path / "y.mcap", TestMeta(**{**META.__dict__, "extra": {"run": "3"}}),
                          shaker_frame())
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("bad_range", ['"wide"', "[]", "{ lo = 0 }", "[0, 1, 2]", '["a", "b"]'])
+def test_check_reads_a_malformed_calibration_range_as_no_range(tmp_path, bad_range):
+    """A calibration attachment whose range is not [low, high] (issue 13's ValueError, IndexError,
+    KeyError): `check` skips the clipping check for it and reports, no traceback."""
+    target = tmp_path / "r.mcap"
+    calibration = f"z = {{ noise_rms = 5e-5, range = {bad_range} }}\n".encode()
+    recordings.write(target, META, shaker_frame(), attachments={"calibration.toml": calibration})
+    res = run_pipeline("check", target)
+    assert res.returncode in (0, 1) and "Traceback" not in res.stderr, res.stderr
+    assert str(target) in res.stdout
