@@ -68,8 +68,8 @@ CONTACT_STARTS = (0.0, -0.002, 0.002)  # m: starts of the contact points about t
 
 def contact_points(z: np.ndarray, F_b: np.ndarray) -> tuple[float, float]:
     """Starting values of d_d and d_u [m] from the data: the innermost z below and above the
-    stroke's middle where what the buffers must explain, F_b [N], exceeds CONTACT_FORCE (or five
-    times its scatter in the middle half of the stroke, if larger). A stroke that never leaves
+    stroke's middle half (taken as free travel) where what the buffers must explain, F_b [N],
+    exceeds CONTACT_FORCE (or five times its scatter in the middle half, if larger). A stroke that never leaves
     the free-travel line on one side is refused, naming it."""
     lo, hi = float(np.min(z)), float(np.max(z))
     mid = 0.5 * (lo + hi)
@@ -77,7 +77,9 @@ def contact_points(z: np.ndarray, F_b: np.ndarray) -> tuple[float, float]:
     level = float(np.median(F_b[middle])) if middle.any() else 0.0  # a load-cell offset the free travel shows
     scatter = float(np.median(np.abs(F_b[middle] - level))) / 0.6745 if middle.any() else 0.0
     loaded = np.abs(F_b - level) > max(CONTACT_FORCE, 5.0 * scatter)
-    below, above = loaded & (z < mid), loaded & (z > mid)
+    # the middle half is free travel by this estimate's own assumption: a transient there (a run's
+    # first second at ride height, where the friction's state is not yet the plant's) is no contact
+    below, above = loaded & (z < mid) & ~middle, loaded & (z > mid) & ~middle
     for side, found, reach in (("bottom", below, lo), ("top", above, hi)):
         if not found.any():
             raise IdentificationError(NAME, f"the strokes do not reach the {side} buffer: the load-cell force "

@@ -337,3 +337,15 @@ def test_a_gauge_pressure_read_as_absolute_is_named_not_fitted(tmp_path):
     expected = truth.A_ef * 1.01325e5 / truth.delta_as  # eq. 3 at the seat: 252 N
     assert found and abs(int(found.group(1)) - expected) < 0.05 * expected, str(caught.value)
     assert "is p_as gauge or absolute" in str(caught.value)
+
+
+def test_the_contact_estimate_ignores_a_transient_in_free_travel():
+    """Noise seed 5's deep buffer run starts with 21 N for 0.8 s at ride height (the friction's state
+    settling): the contact points are sought outside the stroke's middle half, so d_u's start is the
+    top buffer's, not ride height (which stopped make coverage)."""
+    z = np.concatenate([np.full(80, 0.134), np.linspace(0.134, 0.22, 2000), np.linspace(0.22, 0.05, 4000)])
+    F_b = np.where(z > 0.207, 6.39e4 * (z - 0.207), 0.0) + np.where(z < 0.061, -6.38e3 * (0.061 - z), 0.0)
+    F_b = F_b - np.where(z < 0.061, 8.18e8 * (0.061 - z) ** 3, 0.0)
+    F_b[:80] = 21.0
+    d_d0, d_u0 = buffers.contact_points(z, F_b)
+    assert d_u0 == pytest.approx(0.207, abs=0.001) and d_d0 == pytest.approx(0.061, abs=0.003)
