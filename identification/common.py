@@ -118,7 +118,9 @@ class RecordingSet:
         return out
 
 
-MIN_SAMPLES = 100  # a characterisation recording with fewer cannot carry a fit's shape
+# fewer samples cannot pass the motion path's zero-phase low-pass (4th order, forwards and back:
+# scipy pads 15 samples at each end); twice that
+MIN_SAMPLES = 30
 SAMPLES_PER_CYCLE = 40  # the motion path is low-passed at 20 x the test's rate (identification.suspension)
 
 

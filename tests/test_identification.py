@@ -294,7 +294,7 @@ def test_a_stroke_that_barely_enters_the_buffers_holds_what_it_cannot_determine(
 
 
 @pytest.mark.parametrize(("change", "message"), [
-    ({"rows": 50}, "50 samples; a characterisation test needs at least 100"),
+    ({"rows": 20}, "20 samples; a characterisation test needs at least 30"),
     ({"nan_at": 7}, "channel 'z' has 1 samples not finite (the first at t = 0.007 s)"),
     ({"frequency_hz": "nan"}, "frequency_hz = 'nan' is not a positive number"),
     ({"frequency_hz": "1", "fs": 1.0}, "sampled at 1 Hz, under 40 samples per cycle of its 1 Hz (a time column in ms "
