@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from recordings.format import RecordingError
 
 
@@ -78,10 +80,10 @@ def physical_problems(channel: str, x) -> list[str]:
     if not x.size:
         return []
     unit = CHANNELS[channel].unit if channel in CHANNELS else ""
-    bad = int((~(x == x)).sum() + (abs(x) == float("inf")).sum())
+    bad = int(np.count_nonzero(~np.isfinite(x)))
     if bad:
         return [f"channel {channel!r} has {bad} samples not finite"]
-    largest = float(abs(x).max())
+    largest = float(np.max(np.abs(x)))
     if channel in PLAUSIBLE and largest > PLAUSIBLE[channel]:
         return [f"channel {channel!r} reads {largest:.6g} {unit}, beyond any seat test's ({PLAUSIBLE[channel]:g} "
                 f"{unit}): a unit or a transducer fault?"]
