@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench coverage lint clean recordings identify validate view optimise
+.PHONY: setup test bench coverage fuzz lint clean recordings identify validate view optimise
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -32,6 +32,11 @@ bench: $(STAMP)
 coverage: $(STAMP)
 	$(BIN)/python -m bench.identification_coverage 40
 	$(BIN)/python -m bench.friction_coverage 20 0 --lab
+
+# 6,000 mutations of recordings of every test kind against the reader (about 30 s); prints the
+# table of outcomes and exits 1 on any change accepted, crash or hang
+fuzz: $(STAMP)
+	$(BIN)/python -m bench.fuzz 6000 0
 
 # every test of the paper on the virtual rig (kept when already made with the same seed and truth)
 recordings: $(STAMP)

@@ -92,16 +92,20 @@ RELAXATION_SNR = 10.0
 SAMPLES_PER_TIME_CONSTANT = 10.0
 
 
-def _relaxation_unresolved(base: seat.SeatParameters, relax, h: np.ndarray, air_mass: float, alpha: float,
-                           A_ef: float) -> str:
-    """Why the relaxation recording cannot carry α_as (its effect against the noise and the sample
-    rate against the thermal time constant), or "" when it can."""
+def _hold(relax) -> np.ndarray:
+    """Where the relaxation test holds still after its quick compression (2 s at rest, then the ramp)."""
+    t = relax.data.index.to_numpy()
+    return t > t[0] + 2.0 + float(relax.meta.extra.get("ramp_s", 0.2))
+
+
+def _relaxation_unresolved(base: seat.SeatParameters, relax, p_model: np.ndarray, air_mass: float,
+                           alpha: float) -> str:
+    """Why the relaxation recording cannot carry α_as (its effect in the model's pressure ``p_model``
+    [Pa] against the noise, and the sample rate against the thermal time constant), or "" when it can."""
     fs = relax.meta.sample_rate
     c_v = base.R / (base.kappa - 1.0)
     tau = air_mass * c_v / (alpha * base.A_as)  # s
-    p_model = simulate_pressure(base, h, fs, A_ef, alpha, air_mass)
-    t = relax.data.index.to_numpy()
-    hold = p_model[t > t[0] + 2.0 + float(relax.meta.extra.get("ramp_s", 0.2))]  # after the compression
+    hold = p_model[_hold(relax)]
     effect = float(abs(hold[0] - hold[-1])) if hold.size else 0.0
     noise = white_noise_level(relax.data["p_as"].to_numpy())
     if tau * fs < SAMPLES_PER_TIME_CONSTANT:
@@ -129,7 +133,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     fit_relax = _pressure_fit(base, h_r, p_r, relax.meta.sample_rate, A_ef, base.alpha_as, vary_alpha=True)
     v_relax, e_relax = check_fit(NAME, fit_relax, ["alpha_as", "air_mass"])
     alpha = v_relax["alpha_as"]
-    unresolved = _relaxation_unresolved(base, relax, h_r, v_relax["air_mass"], alpha, A_ef)
+    p_model_relax = simulate_pressure(base, h_r, relax.meta.sample_rate, A_ef, alpha, v_relax["air_mass"])
+    unresolved = _relaxation_unresolved(base, relax, p_model_relax, v_relax["air_mass"], alpha)
     if unresolved:
         return _without_relaxation(slow, start, f"{unresolved}; α_as is the starting set's ({base.name})")
 
@@ -145,11 +150,10 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     drift = 500.0 * np.linspace(0.0, 1.0, p_s.size)
     shifted = _pressure_fit(base, h_s, p_s + drift, fs_s, A_ef, alpha, vary_alpha=True).params["alpha_as"]
     p_model_slow = simulate_pressure(base, h_s, fs_s, A_ef, alpha, fit_slow.params["air_mass"].value)
-    p_model_relax = simulate_pressure(base, h_r, relax.meta.sample_rate, A_ef, alpha, v_relax["air_mass"])
     # a 10x change of α_as moves the slow test's pressure by this much [Pa]
     p_tenfold = simulate_pressure(base, h_s, fs_s, A_ef, 10 * alpha, fit_slow.params["air_mass"].value)
     sensitivity = float(np.max(np.abs(p_tenfold - p_model_slow)))
-    hold = relax.data.index.to_numpy() > relax.data.index[0] + 2.0 + float(relax.meta.extra.get("ramp_s", 0.2))
+    hold = _hold(relax)
     if free.stderr is None or not np.isfinite(free.stderr):
         carried = "its standard error cannot even be estimated there"
     else:

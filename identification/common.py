@@ -131,13 +131,8 @@ def usable(rec: recordings.Recording) -> str:
     if n < MIN_SAMPLES:
         return f"{n} samples; a characterisation test needs at least {MIN_SAMPLES}"
     for channel in rec.data.columns:
-        x = rec.data[channel].to_numpy()
-        bad = np.flatnonzero(~np.isfinite(x))
-        if bad.size:
-            return (f"channel {channel!r} has {bad.size} samples not finite (the first at t = "
-                    f"{float(rec.data.index[bad[0]]):.6g} s)")
-        for problem in catalogue.physical_problems(channel, x):  # implausibly large, or not positive
-            return problem
+        for problem in catalogue.physical_problems(channel, rec.data[channel].to_numpy(), rec.data.index):
+            return problem  # not finite, implausibly large, or not positive
     stated = rec.meta.extra.get("frequency_hz")
     if stated is not None:
         try:

@@ -71,14 +71,17 @@ def _campaign(path: str | None):
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from recordings import read
-    from recordings.check import check
+    from recordings.check import check, salvage
 
     status = 0
     given = _campaign(args.campaign)
     classes = given.input_classes if given is not None else None
     for path in args.files:
         try:
-            report = check(read(path, strict=False), path, classes)
+            rec = read(path, strict=False, salvage=args.salvage is not None)
+            report = check(rec, path, classes)
+            if rec.integrity.salvaged:
+                print(f"salvaged: {path} -> {salvage(rec, path, args.salvage)}")
         except RecordingError as exc:
             print(f"error: {exc}", file=sys.stderr)
             status = 2
@@ -373,6 +376,8 @@ def build_parser() -> argparse.ArgumentParser:
     check = sub.add_parser("check", help="describe recordings and list every problem found")
     check.add_argument("files", nargs="+")
     check.add_argument("--campaign", help="campaign file whose own excitations the shaker runs may name")
+    check.add_argument("--salvage", type=Path, metavar="DIR",
+                       help="read damaged recordings as far as they are whole, and write what is whole to DIR")
     check.set_defaults(func=_cmd_check)
 
     rec = sub.add_parser("recordings", help="record every test of the paper on the virtual rig")

@@ -74,15 +74,17 @@ PLAUSIBLE: dict[str, float] = {"z": 1.0, "h_as": 1.0, "s_d": 1.0, "x_platform": 
                                "p_as": 1e7, "p_add": 1e7, "mdot": 1.0}
 
 
-def physical_problems(channel: str, x) -> list[str]:
+def physical_problems(channel: str, x, t=None) -> list[str]:
     """What is impossible in the SI readings ``x`` of ``channel``: samples not finite, a magnitude
-    beyond :data:`PLAUSIBLE`, a non-positive reading of a :data:`POSITIVE` channel (empty when nothing)."""
+    beyond :data:`PLAUSIBLE`, a non-positive reading of a :data:`POSITIVE` channel (empty when nothing).
+    With the sample times ``t`` [s], the first sample not finite is located."""
     if not x.size:
         return []
     unit = CHANNELS[channel].unit if channel in CHANNELS else ""
-    bad = int(np.count_nonzero(~np.isfinite(x)))
-    if bad:
-        return [f"channel {channel!r} has {bad} samples not finite"]
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        where = "" if t is None else f" (the first at t = {float(t[bad[0]]):.6g} s)"
+        return [f"channel {channel!r} has {bad.size} samples not finite{where}"]
     largest = float(np.max(np.abs(x)))
     if channel in PLAUSIBLE and largest > PLAUSIBLE[channel]:
         return [f"channel {channel!r} reads {largest:.6g} {unit}, beyond any seat test's ({PLAUSIBLE[channel]:g} "

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
 from recordings import catalogue, excitation
-from recordings.io import Recording
+from recordings.format import RecordingError
+from recordings.io import Recording, write
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,7 @@ class Report:
                f"  test {m.test_kind} ({', '.join(what)}), {self.recording.duration:.1f} s at "
                f"{m.sample_rate:g} Hz, format {m.format_version}",
                "  channels: " + ", ".join(f"{c} [{u}]" for c, u in self.recording.units.items())]
+        out.append(f"  integrity: {self.recording.integrity.summary()}")
         if self.recording.attachments:
             out.append("  attachments: " + ", ".join(self.recording.attachments))
         if m.notes:
@@ -45,6 +48,26 @@ class Report:
         else:
             out.append("  problems: none")
         return out
+
+
+def salvage(rec: Recording, source: str | Path, folder: Path) -> Path:
+    """Write what was whole of the damaged recording ``rec`` (read from ``source``) to ``folder``
+    under its own name, sealed anew, with a ``salvage.txt`` attachment saying what was given up.
+    Never replaces a file."""
+    source = Path(source)
+    target = Path(folder) / source.name
+    if target.resolve() == source.resolve():
+        raise RecordingError(f"{source}: salvage into another folder than the damaged file's")
+    if target.exists():
+        raise RecordingError(f"{target}: exists already; salvage writes only new files")
+    note = (f"salvaged from {source} ({len(rec.data)} samples, {rec.duration:.6g} s kept): "
+            + "; ".join(rec.integrity.salvaged))
+    blobs = {**rec.attachments, "salvage.txt": note.encode()}
+    meta = replace(rec.meta, notes=(rec.meta.notes + " | " if rec.meta.notes else "") + "salvaged (salvage.txt)")
+    try:
+        return write(target, meta, rec.data, attachments=blobs)
+    except OSError as exc:
+        raise RecordingError(f"{target}: cannot be written ({exc.strerror})") from None
 
 
 def _ranges(rec: Recording) -> dict[str, tuple[float, float]]:

@@ -77,7 +77,7 @@ def test_stock_reader_decodes_with_the_files_own_schema_only(recording):
             out.setdefault(channel.topic, []).extend(msg.samples)
             assert channel.metadata["unit"]
         md = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-    assert md["seatrig.test"]["test_kind"] == "shaker" and md["seatrig.test"]["format_version"] == "1"
+    assert md["seatrig.test"]["test_kind"] == "shaker" and md["seatrig.test"]["format_version"] == "1.1"
     np.testing.assert_array_equal(out["/rig/z"], shaker_frame()["z"].to_numpy())
 
 
@@ -140,9 +140,10 @@ def test_damaged_files_give_one_line_exit_2(recording, kind):
     assert len(lines) == 1 and str(bad) in lines[0]
 
 
-def test_unknown_format_version_refused(tmp_path):
-    path = recordings.write(tmp_path / "v9.mcap", TestMeta(**{**META.__dict__, "format_version": "9.0"}),
-                            shaker_frame())
+def test_unknown_format_version_refused(tmp_path, monkeypatch):
+    monkeypatch.setattr(recordings.io, "FORMAT_VERSION", "9.0")  # a writer of a later major version
+    path = recordings.write(tmp_path / "v9.mcap", META, shaker_frame())
+    monkeypatch.undo()
     with pytest.raises(RecordingError, match=r"format version '9.0' is not supported"):
         recordings.read(path)
     assert _cli_check(path).returncode == 2

@@ -1,0 +1,207 @@
+"""Damaged recordings against the reader: mutate files the project wrote, classify each outcome.
+
+``python -m bench.fuzz N [SEED]`` (``make fuzz``: 6,000) mutates recordings of every test kind N
+times in all and prints a table of outcomes by mutation: refused (a one-line RecordingError),
+identical (read, and every sample, the metadata and every attachment as written), CHANGED (read,
+with something else than was written), CRASH (another exception) and HANG (no answer within
+``HANG_S``). Exit 1 when a file the project wrote gave CHANGED, CRASH or HANG.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import tempfile
+from collections import Counter
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import recordings
+from recordings import RecordingError, TestMeta, catalogue
+from recordings.io import frames
+
+HANG_S = 10.0  # a read of these files takes milliseconds
+OUTCOMES = ("refused", "identical", "CHANGED", "CRASH", "HANG")
+BAD = ("CHANGED", "CRASH", "HANG")
+# MCAP opcodes (mcap.opcode)
+CHUNK, METADATA, ATTACHMENT, DATA_END, FOOTER = 0x06, 0x0C, 0x09, 0x0F, 0x02
+
+# a reading of each unit, for samples that look like a rig's
+_TYPICAL = {"m": 0.13, "N": 900.0, "Pa": 5.0e5, "kg/s": 1e-3, "m/s": 0.05, "m/s^2": 0.0}
+
+
+def fixture(folder: Path, kind: str, samples: int = 2500, seed: int = 0) -> Path:
+    """A small recording of ``kind`` as the project writes it: every channel of the kind, a test
+    record with protocol figures and two attachments."""
+    rng = np.random.default_rng(seed)
+    channels = catalogue.KINDS[kind].channels
+    fs = 1000.0
+    t = np.arange(samples) / fs
+    cols = {}
+    for name in channels:
+        unit = catalogue.CHANNELS[name].unit
+        base = _TYPICAL.get(unit, 1.0)
+        cols[name] = base + (abs(base) or 1.0) * (0.1 * np.sin(2 * np.pi * t) + 0.01 * rng.normal(size=samples))
+    data = pd.DataFrame(cols, index=pd.Index(t, name="t"))
+    data.attrs["units"] = {name: catalogue.CHANNELS[name].unit for name in channels}
+    meta = TestMeta(test_kind=kind, seat="fuzz seat", load_mass=100.0, sample_rate=fs, run=3,
+                    excitation="EM3" if kind == catalogue.SHAKER else "", notes="fuzz fixture",
+                    extra={"frequency_hz": "1.0"})
+    blobs = {"calibration.toml": b'[z]\nnoise = 5e-05\nrange = [0.0, 0.3]\n',
+             "rig.toml": b"seed = 1\nshear_inertia = true\n"}
+    return recordings.write(folder / f"{kind}.mcap", meta, data, attachments=blobs)
+
+
+def _inside(raw: bytes, rng, opcode: int) -> int | None:
+    """A random byte position inside the body of a random record with ``opcode``."""
+    found = [(s, e) for op, s, e in frames(raw) if op == opcode and e > s + 9]
+    if not found:
+        return None
+    s, e = found[rng.integers(len(found))]
+    return int(rng.integers(s + 9, e))
+
+
+def _set(raw: bytes, pos: int, value: bytes) -> bytes:
+    return raw[:pos] + value + raw[pos + len(value):]
+
+
+def _flip(raw: bytes, pos: int, rng) -> bytes:
+    return _set(raw, pos, bytes([raw[pos] ^ int(rng.integers(1, 256))]))
+
+
+def _in_record(opcode: int) -> Callable:
+    def mutate(raw, rng):
+        pos = _inside(raw, rng, opcode)
+        return None if pos is None else _flip(raw, pos, rng)
+    return mutate
+
+
+def _chunk_crc_zero_and_byte(raw, rng):
+    """A chunk's CRC field set to 0 ("not computed") and a byte of its data changed."""
+    chunks = [(s, e) for op, s, e in frames(raw) if op == CHUNK]
+    s, e = chunks[rng.integers(len(chunks))]
+    crc_at = s + 9 + 24  # after message start and end times and the uncompressed size
+    raw = _set(raw, crc_at, b"\0\0\0\0")
+    return _flip(raw, int(rng.integers(crc_at + 4, e)), rng)
+
+
+def _no_summary_and_byte(raw, rng):
+    """The footer's summary start set to 0 (no summary) and a byte of a chunk changed."""
+    footer = [s for op, s, _ in frames(raw) if op == FOOTER][-1]
+    raw = _set(raw, footer + 9, b"\0" * 8)
+    return _flip(raw, _inside(raw, rng, CHUNK), rng)
+
+
+def _data_crc_zero_and(opcode: int) -> Callable:
+    def mutate(raw, rng):
+        end = [s for op, s, _ in frames(raw) if op == DATA_END]
+        pos = _inside(raw, rng, opcode)
+        if not end or pos is None:
+            return None
+        return _flip(_set(raw, end[0] + 9, b"\0\0\0\0"), pos, rng)
+    return mutate
+
+
+def _span(raw, rng):
+    pos = int(rng.integers(0, len(raw)))
+    n = int(rng.integers(2, 65))
+    return _set(raw, pos, rng.bytes(min(n, len(raw) - pos)))
+
+
+MUTATIONS: dict[str, Callable] = {
+    "a byte anywhere": lambda raw, rng: _flip(raw, int(rng.integers(0, len(raw))), rng),
+    "a byte in a chunk": _in_record(CHUNK),
+    "a byte in a metadata record": _in_record(METADATA),
+    "a byte in an attachment": _in_record(ATTACHMENT),
+    "a byte in the footer": _in_record(FOOTER),
+    "chunk CRC 0 + a chunk byte": _chunk_crc_zero_and_byte,
+    "no summary + a chunk byte": _no_summary_and_byte,
+    "data CRC 0 + a metadata byte": _data_crc_zero_and(METADATA),
+    "data CRC 0 + an attachment byte": _data_crc_zero_and(ATTACHMENT),
+    "2-64 random bytes": _span,
+    "cut short": lambda raw, rng: raw[:int(rng.integers(0, len(raw)))],
+    "a byte inserted": lambda raw, rng: (lambda p: raw[:p] + rng.bytes(1) + raw[p:])(int(rng.integers(0, len(raw)))),
+    "a byte deleted": lambda raw, rng: (lambda p: raw[:p] + raw[p + 1:])(int(rng.integers(0, len(raw)))),
+}
+
+
+class _Hang(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise _Hang
+
+
+def outcome(path: Path, original: recordings.Recording) -> str:
+    """How the reader answers the file at ``path``, against the recording it was made from."""
+    previous = signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, HANG_S)
+    try:
+        rec = recordings.read(path, strict=False)
+    except RecordingError as exc:
+        return "refused" if "\n" not in str(exc) else "CRASH"
+    except _Hang:
+        return "HANG"
+    except Exception:
+        return "CRASH"
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    same = (rec.meta == original.meta and rec.data.equals(original.data) and rec.units == original.units
+            and rec.attachments == original.attachments and rec.data.index.equals(original.data.index))
+    return "identical" if same else "CHANGED"
+
+
+def run(n: int, seed: int, kinds: tuple[str, ...], folder: Path) -> dict[str, Counter]:
+    """``n`` mutations in all, drawn in turn over ``kinds`` and :data:`MUTATIONS` from ``seed``;
+    the outcomes counted by mutation."""
+    rng = np.random.default_rng(seed)
+    sources = {kind: fixture(folder, kind, samples=40_000 if kind == catalogue.SHAKER else 2500)
+               for kind in kinds}  # the shaker run spans two chunks
+    originals = {kind: recordings.read(path, strict=False) for kind, path in sources.items()}
+    raws = {kind: path.read_bytes() for kind, path in sources.items()}
+    table = {name: Counter() for name in MUTATIONS}
+    target = folder / "mutated.mcap"
+    names = list(MUTATIONS)
+    for i in range(n):
+        kind = kinds[i % len(kinds)]
+        name = names[(i // len(kinds)) % len(names)]
+        damaged = MUTATIONS[name](raws[kind], rng)
+        if damaged is None:
+            continue
+        target.write_bytes(damaged)
+        table[name][outcome(target, originals[kind])] += 1
+    return table
+
+
+def format_table(table: dict[str, Counter]) -> list[str]:
+    """The outcome table, a row per mutation and a total."""
+    width = max(map(len, table)) + 2
+    lines = [f"{'mutation':{width}s}" + "".join(f"{o:>10s}" for o in OUTCOMES)]
+    total = Counter()
+    for name, counts in table.items():
+        total.update(counts)
+        lines.append(f"{name:{width}s}" + "".join(f"{counts[o]:10d}" for o in OUTCOMES))
+    lines.append(f"{'all':{width}s}" + "".join(f"{total[o]:10d}" for o in OUTCOMES))
+    return lines
+
+
+def main(argv: list[str]) -> int:
+    n = int(argv[0]) if argv else 6000
+    seed = int(argv[1]) if len(argv) > 1 else 0
+    kinds = tuple(catalogue.KINDS)
+    with tempfile.TemporaryDirectory() as tmp:
+        table = run(n, seed, kinds, Path(tmp))
+    print(f"{n} mutations (seed {seed}) of recordings of {len(kinds)} test kinds: {', '.join(kinds)}")
+    print("\n".join(format_table(table)))
+    bad = sum(c[o] for c in table.values() for o in BAD)
+    print(f"{bad} outcomes CHANGED, CRASH or HANG (target 0)")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
