@@ -13,7 +13,7 @@ import numpy as np
 from scipy import stats
 
 import recordings
-from recordings import RecordingError, catalogue
+from recordings import RecordingError, catalogue, manifest
 
 
 class IdentificationError(RuntimeError):
@@ -84,6 +84,10 @@ class RecordingSet:
         if not self.folder.is_dir():
             raise IdentificationError("recordings", f"{self.folder} is not a folder of recordings "
                                       "(make recordings, or RECORDINGS=dir)")
+        try:
+            manifest.check(self.folder)
+        except RecordingError as exc:
+            raise IdentificationError("recordings", str(exc)) from None
         self.meta: dict[Path, recordings.TestMeta] = {}
         for path in sorted(self.folder.glob("*.mcap")):
             try:

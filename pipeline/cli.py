@@ -13,6 +13,7 @@ from pathlib import Path
 
 import seat
 from recordings import RecordingError
+from recordings.folders import NEEDS, OutputError, claimed
 from seat.parameters import UNITS, dumps
 from seat.units import UnitError
 
@@ -248,6 +249,11 @@ def _stale(parameters: Path, folder: Path) -> str:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
+    with claimed(args.out, NEEDS["validation"]):
+        return _validate(args)
+
+
+def _validate(args: argparse.Namespace) -> int:
     from identification.common import IdentificationError
     from pipeline.identify import identify
     from pipeline.validate import OUTPUTS, run, write
@@ -337,16 +343,17 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     cons = Constraints(exposure_hours=args.exposure_hours,
                        travel_limit=None if args.travel_limit_mm is None else args.travel_limit_mm * 1e-3)
     settings = Settings(grid=args.grid, duration=args.duration, load=args.load, seed=args.seed, constraints=cons)
-    client = None if args.serial else connect(args.scheduler, args.workers)
-    try:
-        o = run(base, settings, client, progress=sys.stderr.isatty())
-    except ValueError as exc:
-        print(f"error: optimise: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if client is not None:
-            client.close()
-    out = write(o, args.out, figures=not args.no_figures)
+    with claimed(args.out, NEEDS["optimisation"]):
+        client = None if args.serial else connect(args.scheduler, args.workers)
+        try:
+            o = run(base, settings, client, progress=sys.stderr.isatty())
+        except ValueError as exc:
+            print(f"error: optimise: {exc}", file=sys.stderr)
+            return 2
+        finally:
+            if client is not None:
+                client.close()
+        out = write(o, args.out, figures=not args.no_figures)
     c = o.compromise
     print(f"{len(o.designs)} designs, {o.executor}, sweep {o.seconds['sweep']:.1f} s; maximum compromise w = "
           f"{c.w:.3f}: V_add = {c.x[0] * 1e3:.3f} L, C = {c.x[1] * 1e8:.3f} L/(s bar), delta_d = {c.x[2]:.3f}"
@@ -496,6 +503,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (seat.ParameterError, seat.InputError, RecordingError, UnitError) as exc:
+    except (seat.ParameterError, seat.InputError, RecordingError, UnitError, OutputError) as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # the machine's, not the code's: a full disk, a folder made read-only
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"error: {where}cannot be written or read ({exc.strerror or exc}); an earlier result is kept",
+              file=sys.stderr)
         return 2

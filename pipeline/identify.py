@@ -29,8 +29,8 @@ import seat
 from identification import stages as registry
 from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
 from identification.stage import Prior, Stage
-from pipeline.outputs import keep_previous, publish, staging
 from recordings import catalogue
+from recordings.folders import FAILED, NEEDS, claimed, keep_previous, staged
 from seat.parameters import NUMERIC, SOURCES, SeatParameters, bouc_wen_comment
 
 
@@ -203,35 +203,42 @@ def _figures(results: list[StageResult], folder: Path) -> None:
         plt.close(fig)
 
 
+def _record_failure(exc: IdentificationError, recordings_dir: Path, out: Path, base: SeatParameters | None,
+                    figures: bool) -> None:
+    """``out`` as a failed run leaves it: ``failed.txt`` with the one line, and a partial report
+    of the stages that ran (an earlier complete result moved to ``.previous``, never lost)."""
+    keep_previous(out)
+    out.mkdir(parents=True)
+    (out / FAILED).write_text(f"{exc}\n", encoding="utf-8")
+    completed = getattr(exc, "completed", [])
+    if completed:  # a partial report: the stages that ran, their figures, and the failure
+        text = report_md(base or seat.modified(), completed, recordings_dir).replace(
+            "# Identification report", "# Identification report (partial: a stage failed)", 1)
+        (out / "report.md").write_text(text + f"\n## Failed\n\n{exc}\n\nNo parameter set was written.\n",
+                                       encoding="utf-8")
+        if figures:
+            _figures(completed, out / "figures")
+
+
 def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParameters | None = None,
              figures: bool = True, stages: list[Stage] | None = None) -> tuple[SeatParameters, list[StageResult], Path]:
     """Run ``stages`` (default: every registered stage) on ``recordings_dir`` and write ``out_dir``;
     returns the set, the stages' results, the folder."""
     recordings_dir, out = Path(recordings_dir), Path(out_dir)
-    try:
-        recs = RecordingSet(recordings_dir)
-        p, results = run_stages(recs, base or seat.modified(), stages)
-    except IdentificationError as exc:
-        keep_previous(out)
-        out.mkdir(parents=True)
-        (out / "failed.txt").write_text(f"{exc}\n", encoding="utf-8")
-        completed = getattr(exc, "completed", [])
-        if completed:  # a partial report: the stages that ran, their figures, and the failure
-            text = report_md(base or seat.modified(), completed, recordings_dir).replace(
-                "# Identification report", "# Identification report (partial: a stage failed)", 1)
-            (out / "report.md").write_text(text + f"\n## Failed\n\n{exc}\n\nNo parameter set was written.\n",
-                                           encoding="utf-8")
+    with claimed(out, NEEDS["identification"]):
+        try:
+            recs = RecordingSet(recordings_dir)
+            p, results = run_stages(recs, base or seat.modified(), stages)
+        except IdentificationError as exc:
+            _record_failure(exc, recordings_dir, out, base, figures)
+            raise
+        with staged(out) as tmp:
+            (tmp / "parameters.toml").write_text(
+                parameters_toml(p, results, stages, characterisation_files(recs), None if base is None else base.name),
+                encoding="utf-8")
+            (tmp / "covariance.csv").write_text(covariance_csv(results), encoding="utf-8")
+            (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")
             if figures:
-                _figures(completed, out / "figures")
-        raise
-    tmp = staging(out)
-    (tmp / "parameters.toml").write_text(parameters_toml(p, results, stages, characterisation_files(recs),
-                                                              None if base is None else base.name),
-                                         encoding="utf-8")
-    (tmp / "covariance.csv").write_text(covariance_csv(results), encoding="utf-8")
-    (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")
-    if figures:
-        _figures(results, tmp / "figures")
-    seat.load(tmp / "parameters.toml")  # what we wrote reads back as a valid parameter set
-    publish(tmp, out)
+                _figures(results, tmp / "figures")
+            seat.load(tmp / "parameters.toml")  # what we wrote reads back as a valid parameter set
     return p, results, out

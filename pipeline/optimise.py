@@ -28,8 +28,8 @@ from optimisation import table2 as t2
 from optimisation.criteria import evaluate_batch
 from optimisation.design import NAMES, PAPER_OPTIMUM, PAPER_WEIGHT, apply, describe, grid, to_unit
 from optimisation.sweep import frame, on_cluster, serial
-from pipeline.outputs import publish, staging
 from recordings import excitation
+from recordings.folders import staged
 from validation.table1 import rows_csv
 
 WEIGHTS = np.linspace(0.0, 1.0, 21)
@@ -196,20 +196,20 @@ FIGURES = ("fig9_characteristics", "fig10_criteria", "fig11_poly_optimal", "fig1
 
 
 def write(o: Optimisation, out: Path, figures: bool = True) -> Path:
-    tmp = staging(out)
-    o.designs.assign(travel_mm=o.designs["travel"] * 1e3, feasible=o.feasible, pareto=o.front).to_csv(
-        tmp / "designs.csv", index=False, float_format="%.6g")
-    poly = poly_optimal_rows(o)
-    (tmp / "poly_optimal.csv").write_text(rows_csv(poly, list(poly[0])), encoding="utf-8")
-    (tmp / "table2.csv").write_text(rows_csv(o.table2, t2.COLUMNS), encoding="utf-8")
-    seat.save(o.optimum, tmp / "optimum.toml")
-    seat.load(tmp / "optimum.toml")
-    (tmp / "report.md").write_text(report_md(o), encoding="utf-8")
-    if figures:
-        from pipeline.optimisation_figures import draw_all
+    with staged(out) as tmp:
+        o.designs.assign(travel_mm=o.designs["travel"] * 1e3, feasible=o.feasible, pareto=o.front).to_csv(
+            tmp / "designs.csv", index=False, float_format="%.6g")
+        poly = poly_optimal_rows(o)
+        (tmp / "poly_optimal.csv").write_text(rows_csv(poly, list(poly[0])), encoding="utf-8")
+        (tmp / "table2.csv").write_text(rows_csv(o.table2, t2.COLUMNS), encoding="utf-8")
+        seat.save(o.optimum, tmp / "optimum.toml")
+        seat.load(tmp / "optimum.toml")
+        (tmp / "report.md").write_text(report_md(o), encoding="utf-8")
+        if figures:
+            from pipeline.optimisation_figures import draw_all
 
-        draw_all(o, tmp / "figures")
-    return publish(tmp, out)
+            draw_all(o, tmp / "figures")
+    return out
 
 
 __all__ = ["NAMES", "Optimisation", "Settings", "characteristics", "run", "write"]

@@ -26,11 +26,11 @@ import numpy as np
 import recordings
 import seat
 from identification.common import Timer
-from pipeline.outputs import publish, staging
 from pipeline.validation_figures import figures
-from recordings import catalogue
+from recordings import catalogue, manifest
 from recordings.campaign import PAPER, Campaign, from_conditions
 from recordings.excitation import CLASSES, InputClass
+from recordings.folders import staged
 from seat.parameters import UNITS
 from validation import checks as vchecks
 from validation.assumptions import STEP, Assumption, sensitivities
@@ -77,6 +77,10 @@ def _recordings(folder: Path) -> tuple[list[Path], list[Path]]:
     if not folder.is_dir():
         raise ValidationError("recordings", f"{folder} is not a folder of recordings "
                               "(make recordings, or RECORDINGS=dir)")
+    try:
+        manifest.check(folder)
+    except recordings.RecordingError as exc:
+        raise ValidationError("recordings", str(exc)) from None
     shaker, damping = [], []
     for path in sorted(folder.glob("*.mcap")):
         try:
@@ -286,14 +290,14 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
 
 def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figures: bool = True) -> Path:
     """Write the validation's files to ``out`` (via ``<out>.partial``; an earlier one kept as ``.previous``)."""
-    tmp = staging(out)
-    texts = {"table1.csv": to_csv(v.table), "table1.md": to_markdown(v.table), "conditions.csv": conditions_csv(v),
-             "checks.txt": "\n".join(c.line() for c in v.checks) + "\n",
-             "report.md": report_md(v, recordings_dir, parameters)}
-    for name in OUTPUTS:
-        (tmp / name).write_text(texts[name], encoding="utf-8")
-    if figures:
-        from pipeline.validation_figures import draw_all
+    with staged(out) as tmp:
+        texts = {"table1.csv": to_csv(v.table), "table1.md": to_markdown(v.table),
+                 "conditions.csv": conditions_csv(v), "checks.txt": "\n".join(c.line() for c in v.checks) + "\n",
+                 "report.md": report_md(v, recordings_dir, parameters)}
+        for name in OUTPUTS:
+            (tmp / name).write_text(texts[name], encoding="utf-8")
+        if figures:
+            from pipeline.validation_figures import draw_all
 
-        draw_all(v, tmp / "figures")
-    return publish(tmp, out)
+            draw_all(v, tmp / "figures")
+    return out

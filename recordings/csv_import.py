@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from recordings import catalogue, layout
+from recordings import catalogue, layout, manifest
 from recordings.format import RecordingError
 from recordings.io import write
 from recordings.layout import Layout
@@ -192,5 +192,9 @@ def import_file(path: Path | str, out: Path | str, test_kind: str, columns: Iter
     meta, data, provenance = read_export(match)
     if notes:
         meta = replace(meta, notes=notes)
-    return write(out, meta, data, attachments={"import.txt": provenance.encode()}, overwrite=overwrite,
-                 descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})
+    if out.parent.is_dir():
+        manifest.check(out.parent)  # a campaign folder as its manifest lists it, or none
+    written = write(out, meta, data, attachments={"import.txt": provenance.encode()}, overwrite=overwrite,
+                    descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})
+    manifest.add(out.parent, written)  # after the file: killed between, the folder is refused, not mixed
+    return written

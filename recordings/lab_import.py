@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 import seat
-from recordings import catalogue
+from recordings import catalogue, manifest
 from recordings.csv_import import numeric_column, sniff_delimiter, uniform_rate
 from recordings.format import RecordingError, TestMeta
 from recordings.io import write
@@ -163,6 +163,8 @@ def import_campaign(layout: Layout, exports: Path | str, out: Path | str, *,
         existing = [t for t in targets if t.exists()]
         if existing:
             raise RecordingError(f"{existing[0]}: exists already (pass --overwrite to replace it)")
+    if out.is_dir():
+        manifest.check(out)  # a campaign folder as its manifest lists it, or none
     done: list[Imported] = []
     with tempfile.TemporaryDirectory(prefix=".import-", dir=out.parent if out.parent.exists() else None) as tmp:
         staged = Path(tmp)
@@ -178,6 +180,11 @@ def import_campaign(layout: Layout, exports: Path | str, out: Path | str, *,
                                                + (f", {meta.excitation}" if meta.excitation else "")
                                                + f", {len(data)} samples at {meta.sample_rate:g} Hz"))
         out.mkdir(parents=True, exist_ok=True)
+        # the manifest first, listing the folder as it will be: an import killed while moving
+        # leaves a folder that the consumers refuse, never one that looks whole
+        hashes = {p.name: manifest.sha256(p) for p in out.glob("*.mcap")}
+        hashes |= {item.target.name: manifest.sha256(staged / item.target.name) for item in done if item.target}
+        manifest.write(out, hashes, imported_with=layout.name, exports=str(exports))
         for item in done:
             if item.target is not None:
                 shutil.move(staged / item.target.name, item.target)

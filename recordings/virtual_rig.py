@@ -11,7 +11,6 @@ the run's name.
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import json
 import zlib
@@ -23,14 +22,13 @@ import numpy as np
 import pandas as pd
 
 import seat
-from recordings import catalogue, excitation, sensors
+from recordings import catalogue, excitation, manifest, sensors
 from recordings.campaign import PAPER, Campaign
+from recordings.folders import NEEDS, claimed, staged
 from recordings.format import FORMAT_VERSION, RecordingError, TestMeta
 from recordings.io import write
 from seat.forces import damper_force, throttle_mass_flow
 from seat.parameters import dumps
-
-MANIFEST = "manifest.json"
 
 
 @dataclass(frozen=True)
@@ -396,13 +394,11 @@ def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:
             "truth.toml": dumps(truth.of(run.seat)).encode()}
 
 
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfig | None = None, *,
                overwrite: bool = False, progress: bool = True) -> Iterator[tuple[Run, Path]]:
-    """Write every run of :func:`plan` to ``out_dir``; yields each run and its file as it is done.
+    """Write every run of :func:`plan` to ``out_dir``; yields each run and the file it will be
+    (the campaign is written to ``<out_dir>.partial`` with its manifest last, and renamed when
+    whole; an earlier folder replaced with ``overwrite`` is kept as ``<out_dir>.previous``).
 
     A folder that already holds this very set (same configuration and truth, files intact) is
     left as it is; one that holds other recordings is refused unless ``overwrite``.
@@ -415,26 +411,21 @@ def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfi
     runs = plan(config)
     wanted = json.loads(json.dumps({"config": config.describe(), "truth": dumps(truth.modified),
                                     "files": sorted(f"{r.name}.mcap" for r in runs)}))
-    manifest = out / MANIFEST
-    if manifest.exists() and not overwrite:
-        have = json.loads(manifest.read_text(encoding="utf-8"))
+    have = manifest.read(out) if out.is_dir() else None
+    if have is not None and not overwrite:
         same = {k: have.get(k) for k in ("config", "truth")} == {k: wanted[k] for k in ("config", "truth")}
-        intact = same and all((out / f).exists() and _sha256(out / f) == have["sha256"].get(f)
-                              for f in wanted["files"])
-        if intact:
+        if same and not manifest.problems(out) and set(have["sha256"]) == set(wanted["files"]):
             return
         raise RecordingError(f"{out}: holds recordings of another configuration or truth "
                              "(delete the folder or pass --overwrite)")
     if not overwrite and any(out.glob("*.mcap")):
         raise RecordingError(f"{out}: holds recordings already (delete them or pass --overwrite)")
-    out.mkdir(parents=True, exist_ok=True)
-    hashes = {}
-    for run in tqdm(runs, desc="virtual rig", unit="run", disable=not progress):
-        meta, data = record(run, truth, config)
-        path = write(out / f"{run.name}.mcap", meta, data, attachments=_attachments(truth, config, run),
-                     overwrite=overwrite, descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})
-        hashes[path.name] = _sha256(path)
-        yield run, path
-    tmp = manifest.with_name(MANIFEST + ".partial")
-    tmp.write_text(json.dumps(wanted | {"sha256": hashes}, indent=1), encoding="utf-8")
-    tmp.replace(manifest)
+    with claimed(out, NEEDS["recordings"]), staged(out) as tmp:  # written aside, renamed when whole
+        hashes = {}
+        for run in tqdm(runs, desc="virtual rig", unit="run", disable=not progress):
+            meta, data = record(run, truth, config)
+            path = write(tmp / f"{run.name}.mcap", meta, data, attachments=_attachments(truth, config, run),
+                         descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})
+            hashes[path.name] = manifest.sha256(path)
+            yield run, out / path.name
+        manifest.write(tmp, hashes, **wanted)

@@ -13,7 +13,8 @@ import recordings
 import seat
 from recordings import catalogue, sensors
 from recordings.check import problems
-from recordings.virtual_rig import MANIFEST, RigConfig, Truth, plan, record, record_all
+from recordings.manifest import MANIFEST
+from recordings.virtual_rig import RigConfig, Truth, plan, record, record_all
 from tests.conftest import run_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
