@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
+from functools import cache
 
 Problems = list[tuple[str, str]]
 
@@ -82,6 +83,53 @@ def reservoir_and_throttle(v: Mapping[str, float]) -> Problems:
     return out
 
 
+# Plausible ranges. Within them any working-machine seat fits; outside them lies a unit slip
+# (mm as m is 1000x, L as m^3 1000x, g as kg 1000x) or a number that overflows the simulation.
+# Coefficients: at most CEILING x their Appendix A magnitude (an engineering judgement: two orders
+# of magnitude beyond the paper's seat). The rest from physics or the application, as noted.
+CEILING = 100.0
+COEFFICIENTS = ("A_ef", "A_as", "alpha_as", "d1", "d2", "d3", "k_ff", "beta", "gamma", "k_d1", "k_d3", "k_u1",
+                "k_u3", "V_add", "A_add", "alpha_add", "C")
+
+
+@cache
+def _appendix_a() -> dict[str, float]:
+    from seat.parameters import appendix_a  # the paper's values (seat/data/appendix_a.toml)
+
+    return appendix_a()
+
+
+RANGES = {  # (lowest, highest), SI, and where the bounds come from
+    "delta_as": (0.0, 20.0, "a scissors' lever ratio (Appendix A: 2.88)"),
+    "delta_d": (0.0, 20.0, "a scissors' lever ratio (Appendix A: 3.13)"),
+    "h0": (0.0, 1.0, "a seat air spring's height, under 1 m"),
+    "d_d": (0.0, 1.0, "seat travel, under 1 m"), "d_u": (0.0, 1.0, "seat travel, under 1 m"),
+    "m": (0.0, 500.0, "a seat's load: ISO 7096 tests 50-120 kg; at most 500 kg"),
+    "m_s": (0.0, 100.0, "the suspension's moving parts, under 100 kg"),
+    "g": (9.7, 9.9, "gravity at the Earth's surface, 9.78-9.83 m/s^2"),
+    "p0": (5.0e4, 1.2e5, "ambient pressure from 5000 m altitude to a high at sea level"),
+    "kappa": (1.0, 5.0 / 3.0, "the ratio of specific heats, at most 5/3 (a monatomic gas)"),
+    "R": (100.0, 5000.0, "a gas constant (air 287, hydrogen 4124 J/(kg K))"),
+    "T_w": (200.0, 400.0, "a machine's surroundings, -73 to 127 degC"),
+    "T_norm": (200.0, 400.0, "ISO 6358's reference temperature (293.15 K)"),
+    "rho_norm": (0.0, 10.0, "a gas density at the reference condition (air 1.2 kg/m^3)"),
+}
+
+
+def plausible(v: Mapping[str, float]) -> Problems:
+    """Every value within its plausible range: :data:`RANGES`, and :data:`COEFFICIENTS` within
+    :data:`CEILING` x their Appendix A magnitude."""
+    out = []
+    for name, x in v.items():
+        if name in COEFFICIENTS and abs(x) > CEILING * abs(_appendix_a()[name]):
+            out.append((name, f"{x!r} is beyond any working-machine seat's ({CEILING:g} x Appendix A's "
+                              f"{_appendix_a()[name]:g}): a unit slip?"))
+        elif name in RANGES and not RANGES[name][0] <= x <= RANGES[name][1]:
+            lo, hi, why = RANGES[name]
+            out.append((name, f"{x!r} is outside [{lo:g}, {hi:g}] ({why})"))
+    return out
+
+
 RULES: dict[str, Callable[[Mapping[str, float]], Problems]] = {
     "air_spring": air_spring, "damper": damper, "friction": friction, "buffers": buffers,
     "masses": masses, "gas": gas, "reservoir_and_throttle": reservoir_and_throttle}
@@ -96,4 +144,4 @@ def problems(values: Mapping[str, float], components: tuple[str, ...] | None = N
         return out
     for name in components or tuple(RULES):
         out += RULES[name](values)
-    return out
+    return out + plausible(values)
