@@ -95,6 +95,7 @@ class RecordingSet:
             except RecordingError as exc:
                 raise IdentificationError("recordings", str(exc)) from None
         self.used: list[Path] = []
+        self._read: dict[Path, recordings.Recording] = {}
 
     def has(self, test_kind: str) -> bool:
         """Whether the folder holds a recording of ``test_kind``."""
@@ -110,6 +111,20 @@ class RecordingSet:
                                       f"in {self.folder} (make recordings, or RECORDINGS=dir)")
         out = []
         for path in sorted(paths, key=lambda p: (self.meta[p].run, p.name)):
+            out.append(self._usable(path, stage))
+            self.used.append(path)
+        return out
+
+    def check_all(self, test_kinds: set[str]) -> None:
+        """Read and check every recording of ``test_kinds`` now, before any fit, so that a bad
+        one stops the run at once (an IdentificationError naming it); they are kept for :meth:`find`."""
+        for path, m in self.meta.items():
+            if m.test_kind in test_kinds:
+                self._usable(path, "recordings")
+
+    def _usable(self, path: Path, stage: str) -> recordings.Recording:
+        """The recording at ``path``, read strictly and found usable (read once)."""
+        if path not in self._read:
             try:
                 rec = recordings.read(path)
             except RecordingError as exc:
@@ -117,9 +132,8 @@ class RecordingSet:
             problem = usable(rec)
             if problem:
                 raise IdentificationError(stage, f"{path}: {problem}")
-            out.append(rec)
-            self.used.append(path)
-        return out
+            self._read[path] = rec
+        return self._read[path]
 
 
 # fewer samples cannot pass the motion path's zero-phase low-pass (4th order, forwards and back:
@@ -137,6 +151,12 @@ def usable(rec: recordings.Recording) -> str:
     for channel in rec.data.columns:
         for problem in catalogue.physical_problems(channel, rec.data[channel].to_numpy(), rec.data.index):
             return problem  # not finite, implausibly large, or not positive
+    kind = catalogue.KINDS.get(rec.meta.test_kind)
+    rounding = _number(rec.meta.extra.get("rounding_s", kind.figures.get("rounding_s") if kind else None))
+    if rounding and rounding > 0 and rec.meta.sample_rate * rounding < 1.0:
+        return (f"sampled at {rec.meta.sample_rate:g} Hz: its reversals, rounded over {rounding * 1e3:g} ms, hold "
+                f"no sample (a {rec.meta.test_kind} test needs at least {1.0 / rounding:g} Hz; a time column in ms "
+                "read as s?)")
     stated = rec.meta.extra.get("frequency_hz")
     if stated is not None:
         try:
@@ -149,6 +169,14 @@ def usable(rec: recordings.Recording) -> str:
             return (f"sampled at {rec.meta.sample_rate:g} Hz, under {SAMPLES_PER_CYCLE} samples per cycle of its "
                     f"{f:g} Hz (a time column in ms read as s?)")
     return ""
+
+
+def _number(text: object) -> float | None:
+    """A metadata figure as a number (None when absent or not a number)."""
+    try:
+        return None if text is None else float(text)
+    except (TypeError, ValueError):
+        return None
 
 
 def bootstrap_spread(replicates: np.ndarray) -> np.ndarray:

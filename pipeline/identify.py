@@ -46,7 +46,9 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
     prior = base
     results: list[StageResult] = []
     done: dict[str, StageResult] = {}
-    for stage in registry.STAGES if stages is None else stages:
+    stages = registry.STAGES if stages is None else stages
+    recs.check_all({kind for stage in stages for kind in (*stage.reads, *stage.optional)})  # before any fit
+    for stage in stages:
         used_before = len(recs.used)
         missing = [kind for kind in stage.reads if not recs.has(kind)]
         with Timer() as timer:

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import math
 import struct
 from dataclasses import dataclass, field
 from functools import cache
@@ -90,6 +91,11 @@ class TestMeta:
             load, fs, run = float(record["load_mass_kg"]), float(record["sample_rate_hz"]), int(record["run"])
         except ValueError as exc:
             raise RecordingError(f"{origin}: metadata value not a number ({exc})") from None
+        if not (math.isfinite(fs) and fs > 0):
+            raise RecordingError(f"{origin}: metadata sample_rate_hz = {record['sample_rate_hz']!r} is not a "
+                                 "positive number")
+        if not (math.isfinite(load) and load >= 0):
+            raise RecordingError(f"{origin}: metadata load_mass_kg = {record['load_mass_kg']!r} is not a number >= 0")
         extra = {k: v for k, v in record.items() if k not in _RESERVED}
         return cls(test_kind=record["test_kind"], seat=record["seat"], load_mass=load, sample_rate=fs,
                    run=run, excitation=record["excitation"], notes=record["notes"],

@@ -297,8 +297,11 @@ def test_a_stroke_that_barely_enters_the_buffers_holds_what_it_cannot_determine(
     ({"rows": 20}, "20 samples; a characterisation test needs at least 30"),
     ({"nan_at": 7}, "channel 'z' has 1 samples not finite (the first at t = 0.007 s)"),
     ({"frequency_hz": "nan"}, "frequency_hz = 'nan' is not a positive number"),
-    ({"frequency_hz": "1", "fs": 1.0}, "sampled at 1 Hz, under 40 samples per cycle of its 1 Hz (a time column in ms "
-                                       "read as s?)"),
+    ({"frequency_hz": "1", "fs": 30.0, "rounding_s": "0.05"},
+     "sampled at 30 Hz, under 40 samples per cycle of its 1 Hz (a time column in ms read as s?)"),
+    ({"fs": 1.0}, "sampled at 1 Hz: its reversals, rounded over 20 ms, hold no sample (a friction test needs at "
+                  "least 50 Hz; a time column in ms read as s?)"),
+    ({"frequency_hz": "0.1", "fs": 20.0}, "sampled at 20 Hz: its reversals, rounded over 20 ms, hold no sample"),
 ])
 def test_a_recording_a_fit_cannot_use_is_one_line(tmp_path, change, message):
     """NaN samples, a 2-sample import, a stated rate of "nan", a time column in ms read as s (issue
@@ -311,12 +314,15 @@ def test_a_recording_a_fit_cannot_use_is_one_line(tmp_path, change, message):
     data = pd.DataFrame({"F": np.full(n, 1050.0), "z": z, "p_as": np.full(n, 5e5)},
                         index=pd.Index(np.arange(n) / fs, name="t"))
     data.attrs["units"] = {"F": "N", "z": "m", "p_as": "Pa"}
-    extra = {"frequency_hz": change["frequency_hz"]} if "frequency_hz" in change else {}
+    extra = {k: change[k] for k in ("frequency_hz", "rounding_s") if k in change}
     meta = recordings.TestMeta("friction", "conventional", 100.0, fs, extra=extra)
     recordings.write(tmp_path / "friction.mcap", meta, data)
     with pytest.raises(IdentificationError) as caught:
         RecordingSet(tmp_path).find("friction", "friction")
-    assert str(caught.value) == f"stage friction: {tmp_path / 'friction.mcap'}: {message}"
+    assert str(caught.value).startswith(f"stage friction: {tmp_path / 'friction.mcap'}: {message}")
+    if change.get("fs") == 1.0:  # the run that hung for > 300 s: refused before any fit, in seconds
+        res = run_pipeline("identify", "--recordings", tmp_path, "--out", tmp_path / "out", timeout=120)
+        assert res.returncode == 2 and res.stderr.count("\n") == 1 and message in res.stderr, res.stderr
 
 
 def test_a_gauge_pressure_read_as_absolute_is_named_not_fitted(tmp_path):
