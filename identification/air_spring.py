@@ -18,6 +18,7 @@ import seat
 from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
 from identification.stage import Prior, Stage
 from identification.suspension import white_noise_level
+from seat.admissible import ceiling
 
 NAME = "air_spring"
 
@@ -26,8 +27,9 @@ _H0 = 0.01  # m: with δ_as = 1, V = A_ef (z + h0) = A_ef h_as for z = h_as - h0
 
 
 def _alone(base: seat.SeatParameters, A_ef: float, alpha_as: float) -> seat.SeatParameters:
-    """The air spring on its own, in its own coordinate (δ_as = 1); nothing else acts."""
-    return base.replace(A_ef=A_ef, alpha_as=alpha_as, delta_as=1.0, h0=_H0, d_d=0.0, d_u=10.0, reservoir=False)
+    """The air spring on its own, in its own coordinate (δ_as = 1); nothing else acts (its top
+    "buffer" at 1 m, above any air-spring height: catalogue.PLAUSIBLE)."""
+    return base.replace(A_ef=A_ef, alpha_as=alpha_as, delta_as=1.0, h0=_H0, d_d=0.0, d_u=1.0, reservoir=False)
 
 
 def simulate_pressure(base: seat.SeatParameters, h: np.ndarray, fs: float, A_ef: float, alpha_as: float,
@@ -42,7 +44,7 @@ def _pressure_fit(base, h, p_meas, fs, A_ef, alpha_start, vary_alpha: bool):
     m_start = p_meas[0] * A_ef * h[0] / (base.R * base.T_w)
     params = lmfit.Parameters()
     params.add("air_mass", value=m_start, min=0.2 * m_start, max=5 * m_start)
-    params.add("alpha_as", value=alpha_start, min=0.01, max=1e4, vary=vary_alpha)
+    params.add("alpha_as", value=alpha_start, min=0.01, max=ceiling("alpha_as"), vary=vary_alpha)
     scale = float(np.std(p_meas)) or 1.0
 
     def residual(pars):

@@ -28,6 +28,7 @@ from identification.common import (
 )
 from identification.stage import Prior, Stage
 from identification.suspension import load_cell_force, motion_path, white_noise_level
+from seat.admissible import ceiling
 from seat.forces import buffer_force
 
 NAME = "buffers"
@@ -127,10 +128,10 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
 
     def make_params(d_d=d_d0, d_u=d_u0):
         pars = lmfit.Parameters()
-        pars.add("k_d1", value=prior.k_d1, min=0.0, max=1e7)
-        pars.add("k_d3", value=prior.k_d3, min=0.0, max=1e11)
-        pars.add("k_u1", value=prior.k_u1, min=0.0, max=1e7)
-        pars.add("k_u3", value=prior.k_u3, min=0.0, max=1e11)
+        pars.add("k_d1", value=prior.k_d1, min=0.0, max=ceiling("k_d1"))
+        pars.add("k_d3", value=prior.k_d3, min=0.0, max=ceiling("k_d3"))
+        pars.add("k_u1", value=prior.k_u1, min=0.0, max=ceiling("k_u1"))
+        pars.add("k_u3", value=prior.k_u3, min=0.0, max=ceiling("k_u3"))
         pars.add("d_d", value=d_d, min=d_d0 - CONTACT_RANGE, max=d_d0 + CONTACT_RANGE)
         pars.add("d_u", value=d_u, min=d_u0 - CONTACT_RANGE, max=d_u0 + CONTACT_RANGE)
         return pars

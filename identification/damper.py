@@ -20,6 +20,7 @@ from identification.common import (
 )
 from identification.stage import Prior, Stage
 from seat import admissible
+from seat.admissible import ceiling
 from seat.forces import damper_force
 
 NAME = "damper"
@@ -70,9 +71,9 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     # velocity sensor's noise stays out of the regressor (where it would bias them).
     params = lmfit.Parameters()
     first = start.parameters
-    params.add("d1", value=first.d1, min=0.0, max=1e6)
-    params.add("d2", value=first.d2, min=-1e7, max=1e7)
-    params.add("d3", value=first.d3, min=0.0, max=1e8)
+    params.add("d1", value=first.d1, min=0.0, max=ceiling("d1"))
+    params.add("d2", value=first.d2, min=-ceiling("d2"), max=ceiling("d2"))
+    params.add("d3", value=first.d3, min=0.0, max=ceiling("d3"))
     params.add("F_0", value=0.0)
     for n, (_, _, _, _, (A, f, phi, c)) in enumerate(data):
         params.add(f"A{n}", value=A, min=0.0)

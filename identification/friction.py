@@ -29,6 +29,7 @@ from identification.common import (
 )
 from identification.stage import Prior, Stage
 from identification.suspension import load_cell_force, motion_path, white_noise_level
+from seat.admissible import ceiling
 from seat.forces import suspension_force
 from seat.parameters import BOUC_WEN
 
@@ -85,10 +86,11 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     for (z, _, vs, pa, F, _), r in zip(data, runs, strict=True):
         _force_balance(prior, z, vs, pa, F, r.meta.run)
 
+    limit = min(ceiling("beta"), ceiling("gamma"))  # β, γ = (s ± d)/2 stay within their plausible ranges
     params = lmfit.Parameters()
-    params.add("k_ff", value=prior.k_ff, min=1e3, max=1e7)
-    params.add("s", value=prior.beta + prior.gamma, min=10.0, max=1e6)  # β + γ
-    params.add("d", value=prior.beta - prior.gamma if shape else 0.0, min=-1e6, max=1e6, vary=shape)  # β - γ
+    params.add("k_ff", value=prior.k_ff, min=1e3, max=ceiling("k_ff"))
+    params.add("s", value=prior.beta + prior.gamma, min=10.0, max=limit)  # β + γ
+    params.add("d", value=prior.beta - prior.gamma if shape else 0.0, min=-limit, max=limit, vary=shape)  # β - γ
     params.add("beta", expr="(s + d) / 2")
     params.add("gamma", expr="(s - d) / 2")
 

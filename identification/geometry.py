@@ -19,6 +19,7 @@ import numpy as np
 from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, nrmse
 from identification.stage import Prior, Stage
 from recordings import catalogue
+from seat.admissible import ceiling
 
 NAME = "geometry"
 
@@ -39,8 +40,9 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     first = start.parameters
     for channel, ratio, offset in (("h_as", "delta_as", "h0"), ("s_d", "delta_d", "s_d0")):
         y = rec.data[channel].to_numpy()
-        pars = model.make_params(inverse_ratio=dict(value=1.0 / getattr(first, ratio), min=0.01, max=10.0),
-                                 offset=dict(value=getattr(first, offset, 0.0)))
+        pars = model.make_params(
+            inverse_ratio=dict(value=1.0 / getattr(first, ratio), min=1.0 / ceiling(ratio), max=10.0),
+            offset=dict(value=getattr(first, offset, 0.0)))
         fit = model.fit(y, pars, z=z)
         try:  # the offset may be zero (s_d's origin is arbitrary); its line's terms named as the user knows them
             values, errors = check_fit(NAME, fit, ["inverse_ratio", "offset"], may_be_zero=("offset",))

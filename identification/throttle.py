@@ -10,6 +10,7 @@ import numpy as np
 
 from identification.common import RecordingSet, StageResult, check_fit, correlations, nrmse
 from identification.stage import Prior, Stage
+from seat.admissible import ceiling
 from seat.forces import throttle_mass_flow
 
 NAME = "throttle"
@@ -26,7 +27,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         return throttle_mass_flow(p_as, p_add, base.T_w, base.T_w, C, b, base.rho_norm, base.T_norm, base.r_lam)
 
     model = lmfit.Model(law, independent_vars=["p_as", "p_add"])
-    pars = model.make_params(C=dict(value=base.C, min=1e-11, max=1e-5), b=dict(value=base.b, min=0.01, max=0.95))
+    pars = model.make_params(C=dict(value=base.C, min=1e-11, max=ceiling("C")),
+                             b=dict(value=base.b, min=0.01, max=0.95))
     # the flow meter's noise is 1 % of reading: weight each sample by 1/|ṁ|, first the measured
     # one, then (so that the weights do not follow the noise) the first fit's prediction
     weights = 1.0 / np.maximum(np.abs(mdot[flowing]), 1e-12)

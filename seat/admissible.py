@@ -116,12 +116,17 @@ RANGES = {  # (lowest, highest), SI, and where the bounds come from
 }
 
 
+def ceiling(name: str) -> float:
+    """The largest plausible magnitude of parameter ``name`` (SI): what a fit's bound may reach."""
+    return CEILING * abs(_appendix_a()[name]) if name in COEFFICIENTS else RANGES[name][1]
+
+
 def plausible(v: Mapping[str, float]) -> Problems:
     """Every value within its plausible range: :data:`RANGES`, and :data:`COEFFICIENTS` within
     :data:`CEILING` x their Appendix A magnitude."""
     out = []
     for name, x in v.items():
-        if name in COEFFICIENTS and abs(x) > CEILING * abs(_appendix_a()[name]):
+        if name in COEFFICIENTS and abs(x) > ceiling(name):
             out.append((name, f"{x!r} is beyond any working-machine seat's ({CEILING:g} x Appendix A's "
                               f"{_appendix_a()[name]:g}): a unit slip?"))
         elif name in RANGES and not RANGES[name][0] <= x <= RANGES[name][1]:

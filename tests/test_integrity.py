@@ -103,8 +103,9 @@ def test_check_refuses_in_one_line_and_says_which_checks_applied(sealed):
             "3 channels, the test record and 2 attachments") in res.stdout
 
 
-def _foreign(path, crcs: bool):
-    """A recording in this format by another writer: stock mcap, no seal, CRCs as asked."""
+def _foreign(path, crcs: bool, **record: str):
+    """A recording in this format by another writer: stock mcap, no seal, CRCs as asked; ``record``
+    overrides entries of its test record."""
     block = message_class(schema_bytes())
     with open(path, "wb") as fh:
         w = Writer(fh, compression=CompressionType.ZSTD, enable_crcs=crcs)
@@ -117,7 +118,7 @@ def _foreign(path, crcs: bool):
             w.add_message(cid, log_time=0, publish_time=0,
                           data=block(t0=0.0, dt=0.001, samples=samples).SerializeToString())
         meta = recordings.TestMeta("friction", "lab seat", 100.0, 1000.0, format_version="1")
-        w.add_metadata(METADATA_NAME, meta.to_record())
+        w.add_metadata(METADATA_NAME, meta.to_record() | record)
         w.finish()
     return path
 
@@ -211,3 +212,16 @@ def test_the_fast_block_decoder_agrees_with_protobuf():
         assert np.array_equal(samples, np.asarray(msg.samples, dtype=float), equal_nan=True)
         compared += 1
     assert compared > 1500
+
+
+@pytest.mark.parametrize("entry, value, message", [
+    ("sample_rate_hz", "nan", "metadata sample_rate_hz = 'nan' is not a positive number"),
+    ("sample_rate_hz", "-1000", "metadata sample_rate_hz = '-1000' is not a positive number"),
+    ("load_mass_kg", "inf", "metadata load_mass_kg = 'inf' is not a number >= 0"),
+    ("run", "one", "metadata value not a number"),
+])
+def test_impossible_metadata_is_refused(tmp_path, entry, value, message):
+    path = _foreign(tmp_path / "lab.mcap", crcs=True, **{entry: value})
+    with pytest.raises(RecordingError) as caught:
+        recordings.read(path)
+    assert str(caught.value).startswith(f"{path}: {message}")

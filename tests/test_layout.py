@@ -38,7 +38,11 @@ def test_every_field_moves_the_output(name):
     p = seat.modified().replace(d_d=0.09, d_u=0.12)  # ±15 mm of free travel: both buffers are reached
     load = None if name in layout.READ_THROUGH_DERIVED else LOAD
     base = _run(p, load)
-    # b and r_lam must keep b < r_lam < 1: move r_lam towards b, the others by +1 %
+    # b and r_lam must keep b < r_lam < 1: move r_lam towards b, the others by +1 % (-1 % where +1 %
+    # leaves the plausible range: g, at 9.81 of [9.7, 9.9])
     value = getattr(p, name)
-    moved = p.replace(**{name: value - 0.01 * (value - p.b) if name == "r_lam" else value * 1.01})
+    try:
+        moved = p.replace(**{name: value - 0.01 * (value - p.b) if name == "r_lam" else value * 1.01})
+    except seat.ParameterError:
+        moved = p.replace(**{name: value * 0.99})
     assert np.max(np.abs(_run(moved, load) - base)) > 0, f"{name} does not reach the kernel"
