@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -115,12 +115,13 @@ class RecordingSet:
             self.used.append(path)
         return out
 
-    def check_all(self, test_kinds: set[str]) -> None:
-        """Read and check every recording of ``test_kinds`` now, before any fit, so that a bad
-        one stops the run at once (an IdentificationError naming it); they are kept for :meth:`find`."""
+    def check_all(self, readers: Mapping[str, str]) -> None:
+        """Read and check every recording whose test kind is in ``readers`` (kind -> the stage that
+        reads it) now, before any fit, so that a bad one stops the run at once with an
+        IdentificationError naming that stage and the file; they are kept for :meth:`find`."""
         for path, m in self.meta.items():
-            if m.test_kind in test_kinds:
-                self._usable(path, "recordings")
+            if m.test_kind in readers:
+                self._usable(path, readers[m.test_kind])
 
     def _usable(self, path: Path, stage: str) -> recordings.Recording:
         """The recording at ``path``, read strictly and found usable (read once)."""

@@ -47,7 +47,10 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
     results: list[StageResult] = []
     done: dict[str, StageResult] = {}
     stages = registry.STAGES if stages is None else stages
-    recs.check_all({kind for stage in stages for kind in (*stage.reads, *stage.optional)})  # before any fit
+    readers = {}
+    for stage in stages:
+        readers |= {kind: readers.get(kind, stage.name) for kind in (*stage.reads, *stage.optional)}
+    recs.check_all(readers)  # every recording a stage reads, before any fit
     for stage in stages:
         used_before = len(recs.used)
         missing = [kind for kind in stage.reads if not recs.has(kind)]

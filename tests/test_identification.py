@@ -141,11 +141,27 @@ def test_wrong_recording_fails_naming_the_stage(ideal_run, tmp_path):
     (out / "parameters.toml").write_text("# an earlier result\n")
     _expect_failure(folder, out, "stage damper", "channel 'F_d' required by a damper test is missing")
     assert (tmp_path / "out.previous" / "parameters.toml").read_text() == "# an earlier result\n"
+    # found before any fit: nothing ran, so there is no report, only the one line
+    assert (out / "failed.txt").exists() and not (out / "report.md").exists()
+
+
+def test_a_stage_failing_midway_leaves_a_partial_report(ideal_run, tmp_path):
+    """A damper force that is noise alone passes every check of the samples but carries no
+    damping: the damper stage fails after geometry and air_spring have run."""
+    folder = _copy(ideal_run[0], tmp_path / "rec")
+    for name in ("damper_12.5mm", "damper_25mm"):
+        rec = recordings.read(folder / f"{name}.mcap")
+        data = rec.data.copy()
+        data["F_d"] = np.random.default_rng(3).normal(0.0, 1.0, len(data))
+        data.attrs["units"] = rec.units
+        recordings.write(folder / f"{name}.mcap", rec.meta, data, overwrite=True)
+    out = tmp_path / "out"
+    _expect_failure(folder, out, "stage damper")
     # a partial report: the stages that ran before the failure, their figures, and the failure
     report = (out / "report.md").read_text()
     assert report.startswith("# Identification report (partial: a stage failed)")
     assert all(f"## {s} (" in report for s in ("geometry", "air_spring")) and "## damper (" not in report
-    assert "## Failed" in report and "channel 'F_d' required" in report
+    assert "## Failed" in report and "stage damper" in report
     assert (out / "figures" / "air_spring.png").exists() and not (out / "figures" / "damper.png").exists()
 
 
