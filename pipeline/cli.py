@@ -49,10 +49,16 @@ def _cmd_params_show(args: argparse.Namespace) -> int:
 
 
 def _cmd_params_check(args: argparse.Namespace) -> int:
-    for path in args.files:
-        p = seat.load(path)
+    status = 0
+    for path in args.files:  # every file, each bad one a line on stderr
+        try:
+            p = seat.load(path)
+        except seat.ParameterError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            status = 2
+            continue
         print(f"{path}: ok ({p.name}, {'with' if p.reservoir else 'no'} reservoir)")
-    return 0
+    return status
 
 
 def _cmd_params_units(args: argparse.Namespace) -> int:

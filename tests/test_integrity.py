@@ -92,6 +92,20 @@ def test_damage_is_refused_naming_the_record(sealed, what, damage, fragment):
     assert "\n" not in message and message.startswith(str(bad)) and fragment in message, message
 
 
+def test_check_refuses_every_damage_in_one_line_each_with_exit_2(sealed):
+    """The command a lab runs: every damaged file of the table at once, a line each on stderr."""
+    raw = sealed.read_bytes()
+    files = []
+    for k, (_what, damage, _fragment) in enumerate(DAMAGE):
+        files.append(sealed.with_name(f"damaged_{k}.mcap"))
+        files[-1].write_bytes(damage(raw))
+    res = run_pipeline("check", *files)
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and "Traceback" not in res.stderr and len(lines) == len(files)
+    for path, line, (_what, _damage, fragment) in zip(files, lines, DAMAGE, strict=True):
+        assert line.startswith(f"error: {path}: ") and fragment in line, line
+
+
 def test_check_refuses_in_one_line_and_says_which_checks_applied(sealed):
     bad = sealed.with_name("damaged.mcap")
     bad.write_bytes(_no_summary(sealed.read_bytes()))

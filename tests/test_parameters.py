@@ -105,6 +105,43 @@ def test_bad_values_refused_naming_the_parameter(changes, names):
     assert "\n" not in str(info.value)
 
 
+@pytest.mark.parametrize(("name", "value", "why"), [
+    # issue 13: accepted before, and what a unit slip makes of them
+    ("V_add", 1e305, "beyond any working-machine seat's (100 x Appendix A's 0.001322): a unit slip?"),
+    ("V_add", 1.322, "beyond any working-machine seat's"),  # L given as m^3
+    ("k_d3", 8.18e11, "beyond any working-machine seat's"),  # N/mm^3 read as N/m^3 would be 1e9 x
+    ("gamma", 5e5, "beyond any working-machine seat's"),
+    ("d1", 6e7, "beyond any working-machine seat's"),  # N s/mm read as N s/m would be 1000 x
+    ("m", 1e300, "outside [0, 500] (a seat's load: ISO 7096 tests 50-120 kg; at most 500 kg)"),
+    ("m", 100e3, "outside [0, 500]"),  # g read as kg
+    ("g", 981.0, "outside [9.7, 9.9] (gravity at the Earth's surface"),  # cm/s^2
+    ("p0", 1.0, "outside [50000, 120000]"),  # bar as Pa
+    ("kappa", 1.8, "outside [1, 1.66667]"),
+    ("T_w", 20.0, "outside [200, 400]"),  # degC as K
+    ("d_u", 207.0, "outside [0, 1] (seat travel, under 1 m)"),  # mm as m
+    ("delta_as", 288.0, "outside [0, 20]"),
+])
+def test_implausible_values_refused_naming_the_parameter_and_the_range(tmp_path, name, value, why):
+    with pytest.raises(seat.ParameterError) as info:
+        seat.modified().replace(**{name: value})
+    assert str(info.value).startswith(f"parameter {name}: ") and why in str(info.value), str(info.value)
+
+
+def test_params_check_refuses_implausible_files_in_one_line_each(tmp_path):
+    """The command a lab runs on its own parameter file: exit 2, one line per bad file naming it."""
+    from tests.conftest import run_pipeline
+
+    files = []
+    for name, value in (("V_add", "1e305"), ("m", "1e300")):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(f'[seat]\nbase = "modified"\n[parameters]\n{name} = {value}\n', encoding="utf-8")
+        files.append(path)
+    res = run_pipeline("params", "check", *files)
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 2 and "Traceback" not in res.stderr
+    assert all(str(f) in line and f"parameter {f.stem}:" in line for f, line in zip(files, lines, strict=True))
+
+
 def test_linear_damper_is_accepted():
     # d2 = d3 = 0 with d1 > 0 dissipates at every velocity, although d2² = 4·d1·d3 = 0
     assert seat.conventional().replace(d2=0.0, d3=0.0).d1 == 5.96e3
