@@ -416,6 +416,10 @@ def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfi
         same = {k: have.get(k) for k in ("config", "truth")} == {k: wanted[k] for k in ("config", "truth")}
         if same and not manifest.problems(out) and set(have["sha256"]) == set(wanted["files"]):
             return
+        older = (have.get("config") or {}).get("format_version")
+        if older != FORMAT_VERSION:
+            raise RecordingError(f"{out}: recorded in format {older}; this version writes {FORMAT_VERSION} "
+                                 "(delete the folder or pass --overwrite to record it anew)")
         raise RecordingError(f"{out}: holds recordings of another configuration or truth "
                              "(delete the folder or pass --overwrite)")
     if not overwrite and any(out.glob("*.mcap")):
