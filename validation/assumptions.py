@@ -81,10 +81,7 @@ def sensitivities(p: seat.SeatParameters, parameters: Path, conds: list[Conditio
         try:
             moved = p.replace(**{name: value * (1 + STEP)})
         except seat.ParameterError:
-            try:  # at the top of its admissible range (g): moved down instead
-                moved = p.replace(**{name: value * (1 - STEP)})
-            except seat.ParameterError:
-                continue  # no admissible move: no sensitivity to report
+            continue  # moved out of the admissible set: no sensitivity to report
         effect = {}
         for c, r in runs:
             a_p, fs = r.signals["a_platform"], r.meta.sample_rate
