@@ -21,10 +21,10 @@ from pathlib import Path
 
 FAILED = "failed.txt"  # what a failed run leaves in its folder
 
-# free space a run needs on the output's disk [bytes]: twice what it writes for the paper's
-# campaign here (identification 0.34 MB, validation 6.1 MB, optimisation 1.2 MB, the virtual
-# rig's 66 recordings 102 MB; `du -s` of each), and at least 10 MB
-NEEDS = {"identification": 10e6, "validation": 13e6, "optimisation": 10e6, "recordings": 205e6}
+# free space a run needs on the output's disk [bytes]: about twice what it writes for the paper's
+# campaign here, at least 10 MB (`du -sb` after `make validate`: identification 0.33 MB,
+# validation 1.10 MB, the virtual rig's 66 recordings 105.95 MB; `optimise --grid 3` 1.05 MB)
+NEEDS = {"identification": 10e6, "validation": 10e6, "optimisation": 10e6, "recordings": 215e6}
 
 
 class OutputError(OSError):
