@@ -24,6 +24,16 @@ SG_WINDOW_S = 0.012  # s, the local cubic smoothing of the path (the rig rounds 
 DAMPER_HZ = 100.0  # the damper's velocity: the path low-passed here (keeps the reversals' 20 ms rounding)
 
 
+def _direction(v: np.ndarray, threshold: float) -> np.ndarray:
+    """Whether the motion runs upwards at each sample, with hysteresis: the sign of the latest
+    sample faster than ``threshold`` (before the first, that one's sign), so that slower samples
+    (a hold, its noise) keep the direction the motion had."""
+    strong = np.abs(v) > threshold
+    latest = np.maximum.accumulate(np.where(strong, np.arange(v.size), -1))
+    latest[latest < 0] = np.argmax(strong)
+    return v[latest] > 0
+
+
 def motion_path(z: np.ndarray, fs: float, cycle_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(path, path velocity, damper velocity) of the suspension from its measured displacement.
 
@@ -43,12 +53,7 @@ def motion_path(z: np.ndarray, fs: float, cycle_hz: float) -> tuple[np.ndarray, 
     # the direction changes only when the smoothed motion clearly runs the other way (5 % of its
     # peak speed): a hold keeps the direction it had, so its noise cannot fake reversals
     threshold = 0.05 * np.max(np.abs(v_smooth))
-    rising = np.empty(z.size, bool)
-    up = bool(v_smooth[np.argmax(np.abs(v_smooth) > threshold)] > 0)
-    for k, vk in enumerate(v_smooth):
-        if (vk < -threshold and up) or (vk > threshold and not up):
-            up = not up
-        rising[k] = up
+    rising = _direction(v_smooth, threshold)
     edges = np.flatnonzero(np.diff(rising)) + 1
     # each reversal sits at the extreme of the smoothed z near where its velocity passes the
     # threshold (a zero-phase filter keeps a symmetric reversal's extreme in place)

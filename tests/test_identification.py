@@ -371,3 +371,26 @@ def test_the_contact_estimate_ignores_a_transient_in_free_travel():
     F_b[:80] = 21.0
     d_d0, d_u0 = buffers.contact_points(z, F_b)
     assert d_u0 == pytest.approx(0.207, abs=0.001) and d_d0 == pytest.approx(0.061, abs=0.003)
+
+
+def test_the_motion_direction_has_hysteresis_as_a_schmitt_trigger():
+    """identification.suspension._direction against the sample-by-sample rule it replaced: flip
+    only on a sample faster than the threshold the other way (3000 random signals, holds, zeros)."""
+    from identification.suspension import _direction
+
+    def by_sample(v, threshold):
+        rising, up = np.empty(v.size, bool), bool(v[np.argmax(np.abs(v) > threshold)] > 0)
+        for k, vk in enumerate(v):
+            if (vk < -threshold and up) or (vk > threshold and not up):
+                up = not up
+            rising[k] = up
+        return rising
+
+    rng = np.random.default_rng(0)
+    for i in range(3000):
+        n = int(rng.integers(1, 300))
+        v = rng.normal(size=n) * rng.choice([0.0, 1e-3, 1.0]) + np.sin(np.arange(n) / rng.uniform(1, 50))
+        if i % 7 == 0:
+            v[:] = 0.0
+        threshold = 0.05 * np.max(np.abs(v)) if i % 3 else rng.uniform(0, 2)
+        assert np.array_equal(_direction(v, threshold), by_sample(v, threshold)), i
