@@ -117,12 +117,12 @@ def test_check_refuses_in_one_line_and_says_which_checks_applied(sealed):
             "3 channels, the test record and 2 attachments") in res.stdout
 
 
-def _foreign(path, crcs: bool, **record: str):
+def _foreign(path, crcs: bool, chunked: bool = True, **record: str):
     """A recording in this format by another writer: stock mcap, no seal, CRCs as asked; ``record``
     overrides entries of its test record."""
     block = message_class(schema_bytes())
     with open(path, "wb") as fh:
-        w = Writer(fh, compression=CompressionType.ZSTD, enable_crcs=crcs)
+        w = Writer(fh, compression=CompressionType.ZSTD, enable_crcs=crcs, use_chunking=chunked)
         w.start(profile=PROFILE, library="labwriter 0.3")
         sid = w.register_schema(name=SCHEMA_NAME, encoding="protobuf", data=schema_bytes())
         for name in catalogue.KINDS["friction"].required:
@@ -145,6 +145,9 @@ def test_a_file_of_another_writer_reads_with_the_checks_it_offers(tmp_path):
     assert bare.integrity.applied == []
     assert bare.integrity.absent[:2] == ["chunk CRCs (0 of 1 computed)", "data-section CRC"]
     pd.testing.assert_frame_equal(bare.data, with_crcs.data)
+    unchunked = recordings.read(_foreign(tmp_path / "flat.mcap", crcs=False, chunked=False))  # messages outside chunks
+    pd.testing.assert_frame_equal(unchunked.data, with_crcs.data)
+    assert unchunked.integrity.applied == [] and "chunk CRCs" not in " ".join(unchunked.integrity.absent)
 
 
 def test_salvage_keeps_what_is_whole_and_never_overwrites(tmp_path):
