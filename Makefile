@@ -33,10 +33,11 @@ coverage: $(STAMP)
 	$(BIN)/python -m bench.identification_coverage 40
 	$(BIN)/python -m bench.friction_coverage 20 0 --lab
 
-# 6,000 mutations of recordings of every test kind against the reader (about 30 s); prints the
-# table of outcomes and exits 1 on any change accepted, crash or hang
+# 6,000 mutations of recordings of every test kind against the reader, then 1,000 of the documented
+# CSV export through the import; prints the tables of outcomes and exits 1 on a change accepted
+# in a file the project wrote, a crash or a hang
 fuzz: $(STAMP)
-	$(BIN)/python -m bench.fuzz 6000 0
+	$(BIN)/python -m bench.fuzz 6000 0 1000
 
 # every test of the paper on the virtual rig (kept when already made with the same seed and truth)
 recordings: $(STAMP)

@@ -1,10 +1,12 @@
 """Damaged recordings against the reader: mutate files the project wrote, classify each outcome.
 
-``python -m bench.fuzz N [SEED]`` (``make fuzz``: 6,000) mutates recordings of every test kind N
-times in all and prints a table of outcomes by mutation: refused (a one-line RecordingError),
+``python -m bench.fuzz N [SEED [N_CSV]]`` (``make fuzz``: 6,000 and 1,000) mutates recordings of
+every test kind N times in all and prints a table of outcomes by mutation: refused (a one-line RecordingError),
 identical (read, and every sample, the metadata and every attachment as written), CHANGED (read,
 with something else than was written), CRASH (another exception) and HANG (no answer within
-``HANG_S``). Exit 1 when a file the project wrote gave CHANGED, CRASH or HANG.
+``HANG_S``). Then it mutates the documented CSV export N_CSV times (default N/6) through the
+import: refused, accepted (an export has no seal to tell a change by), CRASH, HANG. Exit 1 on
+CHANGED, CRASH or HANG of a file the project wrote, or a CRASH or HANG of the import.
 """
 
 from __future__ import annotations
@@ -178,15 +180,92 @@ def run(n: int, seed: int, kinds: tuple[str, ...], folder: Path) -> dict[str, Co
     return table
 
 
-def format_table(table: dict[str, Counter]) -> list[str]:
+# the documented CSV example and the options that import it (docs/recordings.md, tests/test_csv_import.py)
+CSV_EXAMPLE = Path(__file__).resolve().parents[1] / "docs" / "examples" / "friction_lab_export.csv"
+CSV_COLUMNS = ("Weg [mm]=z:mm", "Kraft [kN]=F:kN", "Druck [barg]=p_as:barg")
+CSV_OUTCOMES = ("refused", "accepted", "CRASH", "HANG")
+
+
+def _csv_lines(text: str, rng, change) -> str:
+    lines = text.split("\n")
+    k = int(rng.integers(0, len(lines)))
+    return "\n".join(change(lines, k))
+
+
+def _csv_field(text: str, rng, value: str) -> str:
+    """One field of a data row (after the header's 4 lines) replaced by ``value``."""
+    lines = text.split("\n")
+    k = int(rng.integers(4, len(lines) - 1))
+    fields = lines[k].split(";")
+    fields[int(rng.integers(0, len(fields)))] = value
+    lines[k] = ";".join(fields)
+    return "\n".join(lines)
+
+
+CSV_MUTATIONS: dict[str, Callable] = {
+    "a byte anywhere": lambda b, rng: _flip(b, int(rng.integers(0, len(b))), rng),
+    "cut short": lambda b, rng: b[:int(rng.integers(0, len(b)))],
+    "a line deleted": lambda b, rng: _csv_lines(b.decode("latin-1"), rng, lambda ls, k: ls[:k] + ls[k + 1:]).encode(
+        "latin-1"),
+    "a line repeated": lambda b, rng: _csv_lines(b.decode("latin-1"), rng, lambda ls, k: ls[:k + 1] + ls[k:]).encode(
+        "latin-1"),
+    "a field nan/inf/huge/empty/text": lambda b, rng: _csv_field(
+        b.decode("latin-1"), rng, str(rng.choice(["nan", "inf", "-inf", "1e400", "", "abc", "1,2,3", ";"]))).encode(
+        "latin-1"),
+    "delimiters swapped": lambda b, rng: b.replace(b";", bytes([int(rng.choice(list(b",\t |")))])),
+    "not UTF-8": lambda b, rng: _set(b, int(rng.integers(0, len(b))), bytes([int(rng.integers(0x80, 0x100))])),
+}
+
+
+def csv_outcome(path: Path, out: Path) -> str:
+    """How ``import_file`` answers the CSV at ``path`` with the documented options."""
+    from recordings.csv_import import ColumnMap, CsvOptions, import_file
+    from seat.parameters import ParameterError
+    from seat.simulate import InputError
+    from seat.units import UnitError
+
+    options = CsvOptions(time="Zeit [ms]", time_unit="ms", decimal=",", invert=("z",), seat="conventional",
+                         load=100.0)
+    previous = signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, HANG_S)
+    try:
+        import_file(path, out, "friction", [ColumnMap.parse(c) for c in CSV_COLUMNS], options, overwrite=True)
+    except (RecordingError, UnitError, ParameterError, InputError) as exc:
+        return "refused" if "\n" not in str(exc) else "CRASH"
+    except _Hang:
+        return "HANG"
+    except Exception:
+        return "CRASH"
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    return "accepted"
+
+
+def csv_run(n: int, seed: int, folder: Path) -> dict[str, Counter]:
+    """``n`` mutations of the documented CSV export through the import; the outcomes by mutation
+    (an export carries no seal: "accepted" is a file the import could read, not a judgement)."""
+    rng = np.random.default_rng(seed)
+    raw = CSV_EXAMPLE.read_bytes()
+    table = {name: Counter() for name in CSV_MUTATIONS}
+    names = list(CSV_MUTATIONS)
+    target, out = folder / "export.csv", folder / "export.mcap"
+    for i in range(n):
+        name = names[i % len(names)]
+        target.write_bytes(CSV_MUTATIONS[name](raw, rng))
+        table[name][csv_outcome(target, out)] += 1
+    return table
+
+
+def format_table(table: dict[str, Counter], outcomes: tuple[str, ...] = OUTCOMES) -> list[str]:
     """The outcome table, a row per mutation and a total."""
     width = max(map(len, table)) + 2
-    lines = [f"{'mutation':{width}s}" + "".join(f"{o:>10s}" for o in OUTCOMES)]
+    lines = [f"{'mutation':{width}s}" + "".join(f"{o:>10s}" for o in outcomes)]
     total = Counter()
     for name, counts in table.items():
         total.update(counts)
-        lines.append(f"{name:{width}s}" + "".join(f"{counts[o]:10d}" for o in OUTCOMES))
-    lines.append(f"{'all':{width}s}" + "".join(f"{total[o]:10d}" for o in OUTCOMES))
+        lines.append(f"{name:{width}s}" + "".join(f"{counts[o]:10d}" for o in outcomes))
+    lines.append(f"{'all':{width}s}" + "".join(f"{total[o]:10d}" for o in outcomes))
     return lines
 
 
@@ -194,13 +273,19 @@ def main(argv: list[str]) -> int:
     n = int(argv[0]) if argv else 6000
     seed = int(argv[1]) if len(argv) > 1 else 0
     kinds = tuple(catalogue.KINDS)
+    n_csv = int(argv[2]) if len(argv) > 2 else n // 6
     with tempfile.TemporaryDirectory() as tmp:
         table = run(n, seed, kinds, Path(tmp))
+        csv = csv_run(n_csv, seed, Path(tmp))
     print(f"{n} mutations (seed {seed}) of recordings of {len(kinds)} test kinds: {', '.join(kinds)}")
     print("\n".join(format_table(table)))
     bad = sum(c[o] for c in table.values() for o in BAD)
     print(f"{bad} outcomes CHANGED, CRASH or HANG (target 0)")
-    return 1 if bad else 0
+    print(f"\n{n_csv} mutations (seed {seed}) of the documented CSV export ({CSV_EXAMPLE.name}) through import-csv")
+    print("\n".join(format_table(csv, CSV_OUTCOMES)))
+    bad_csv = sum(c[o] for c in csv.values() for o in ("CRASH", "HANG"))
+    print(f"{bad_csv} outcomes CRASH or HANG (target 0)")
+    return 1 if bad or bad_csv else 0
 
 
 if __name__ == "__main__":

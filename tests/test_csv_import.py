@@ -173,3 +173,14 @@ def test_a_bad_option_is_one_line(tmp_path, option, message):
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
     assert message in res.stderr
     assert not (tmp_path / "x.mcap").exists()
+
+
+def test_bounded_fuzz_of_the_import_never_crashes_or_hangs(tmp_path):
+    """140 mutations (seed fixed) of the documented export through import-csv: each one a one-line
+    refusal or an import; never another exception, never a hang (``make fuzz`` runs 1,000)."""
+    from bench import fuzz
+
+    table = fuzz.csv_run(140, 20261216, tmp_path)
+    total = {o: sum(c[o] for c in table.values()) for o in fuzz.CSV_OUTCOMES}
+    assert total["CRASH"] == 0 and total["HANG"] == 0, fuzz.format_table(table, fuzz.CSV_OUTCOMES)
+    assert total["refused"] + total["accepted"] == 140
