@@ -186,6 +186,8 @@ def import_file(path: Path | str, out: Path | str, test_kind: str, columns: Iter
         raise RecordingError(f"{path}: no such CSV file")
     if out.is_dir():
         raise RecordingError(f"{out}: is a folder; --out names the recording (.mcap) to write")
+    if out.suffix != ".mcap":
+        raise RecordingError(f"{out}: a recording's name ends in .mcap")
     if out.exists() and not overwrite:
         raise RecordingError(f"{out}: exists already (pass --overwrite to replace it)")
     match = one_file_layout(path, test_kind, columns, options).match(path)

@@ -41,7 +41,11 @@ def claimed(out: Path | str, needs: float = 10e6) -> Iterator[Path]:
     cannot be written, its disk has less than ``needs`` bytes free, it is a file, or another run
     holds it. The lock (``flock`` on ``.<name>.lock`` beside it) goes with the process, so a
     killed run leaves none behind."""
-    out = Path(out)
+    out = Path(out).resolve()
+    here = Path.cwd().resolve()
+    if out == here or out in here.parents:
+        raise OutputError(f"{out}: the current folder or one above it; an output needs a folder of its own "
+                          "(it is replaced as a whole)")
     if out.exists() and not out.is_dir():
         raise OutputError(f"{out}: exists and is not a folder")
     try:
@@ -82,6 +86,7 @@ def staging(out: Path) -> Path:
 def staged(out: Path) -> Iterator[Path]:
     """Write into the ``<out>.partial`` this yields; it becomes ``out`` when the block ends
     without an error (:func:`publish`) and is removed when it does not."""
+    out = Path(out).resolve()
     tmp = staging(out)
     try:
         yield tmp

@@ -102,6 +102,7 @@ class TestMeta:
                    format_version=version, extra=extra)
 
 
+@cache
 def schema_bytes() -> bytes:
     """The ``FileDescriptorSet`` of ``seatrig.SampleBlock``, as stored in every file."""
     proto = descriptor_pb2.FileDescriptorProto(name="seatrig/sample_block.proto", package="seatrig",
@@ -128,6 +129,9 @@ def decode_block(data: bytes, schema: bytes) -> tuple[float, float, np.ndarray]:
     1000-sample blocks, and exact: a sealed file's digests are computed from what this returns.
     """
     end = len(data)
+    if schema != schema_bytes():  # another writer's schema of the same name: protobuf decides
+        msg = message_class(schema).FromString(data)
+        return msg.t0, msg.dt, np.asarray(msg.samples, dtype=float)
     if end >= 20 and data[0] == _T0 and data[9] == _DT and data[18] == _SAMPLES:  # the writer's own layout
         n, pos = _varint(data, 19)
         if n >= 0 and n % 8 == 0 and pos + n == end:

@@ -210,6 +210,8 @@ class _Parts:
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
     attachments: dict[str, bytes] = field(default_factory=dict)
     whole: int = 0  # records read whole (a chunk counts one)
+    attachments_checked: int = 0  # attachments whose CRC was computed
+    damaged_attachments: list[str] = field(default_factory=list)  # their CRC does not match: left out
     chunks: int = 0
     chunks_unchecked: int = 0
     data_end: DataEnd | None = None
@@ -288,13 +290,17 @@ def _walk_records(raw: bytes, found: list[tuple[int, int, int]], parts: _Parts, 
     """The records of :func:`_walk`, filed into ``parts`` (``parts.damage`` says where it stopped)."""
     try:
         for opcode, start, end in found:
+            if opcode == Opcode.DATA_END and parts.data_end is not None:
+                raise RecordingError("a second DataEnd record")
             if opcode not in _READ or (parts.data_end is not None and opcode != Opcode.FOOTER):
                 parts.whole += 1  # an index, statistics, or the summary's repeated schemas and channels
                 continue
             body = raw[start + 9:end]
             stream = ReadDataStream(io.BytesIO(body))
             record = _READ[opcode].read(stream, len(body)) if opcode == Opcode.MESSAGE else _READ[opcode].read(stream)
-            if opcode == Opcode.CHUNK:
+            if opcode == Opcode.ATTACHMENT and not _attachment_crc_matches(body, parts):
+                parts.damaged_attachments.append(record.name)  # left out; the read goes on
+            elif opcode == Opcode.CHUNK:
                 parts.chunks += 1
                 parts.chunks_unchecked += record.uncompressed_crc == 0
                 try:
@@ -365,6 +371,14 @@ def _take_chunk(parts: _Parts, chunk: Chunk, check_crc: bool) -> None:
             _take(parts, (Schema if opcode == Opcode.SCHEMA else Channel).read(stream))
 
 
+def _attachment_crc_matches(body: bytes, parts: _Parts) -> bool:
+    """Whether an attachment record's CRC (its last 4 bytes, over the rest of its body) matches,
+    or was not computed (mcap's reader skips it)."""
+    stored = int.from_bytes(body[-4:], "little")
+    parts.attachments_checked += bool(stored)
+    return not stored or zlib.crc32(body[:-4]) == stored
+
+
 def _take_message(parts: _Parts, channel_id: int, payload) -> None:
     """File one message: a sample block when its channel carries the project's schema."""
     channel = parts.channels.get(channel_id)
@@ -375,6 +389,8 @@ def _take_message(parts: _Parts, channel_id: int, payload) -> None:
         return  # other channels may coexist; only sample blocks are data
     t0, dt, samples = decode_block(payload, bytes(schema.data))
     name = channel.topic.removeprefix(TOPIC_PREFIX)
+    if not (math.isfinite(t0) and math.isfinite(dt)):
+        raise RecordingError(f"a sample block of channel {name!r} has t0 = {t0!r} s, dt = {dt!r} s")
     parts.blocks.setdefault(name, []).append((t0, dt, samples))
 
 
@@ -434,6 +450,8 @@ def _read(raw: bytes, origin: str, salvage: bool) -> Recording:
         raise RecordingError(f"{origin}: {faults[0]}" + ("" if not ours else "; pass --salvage to read what is whole"))
     if faults:
         report.salvaged += faults
+        if ours:
+            _salvage_against_seal(parts, origin, report)
         data = _assemble_whole(blocks, meta)
     else:
         data = _assemble(blocks, meta, origin)
@@ -453,6 +471,15 @@ def _faults(raw: bytes, parts: _Parts, ours: bool, report: Integrity) -> list[st
         (report.applied if checked else report.absent).append(f"chunk CRCs ({checked} of {parts.chunks} computed)")
     if parts.chunks_unchecked and ours:
         faults.append(f"{parts.chunks_unchecked} of {parts.chunks} chunks have no CRC (field 0: not computed)")
+    faults += [f"attachment {name} is damaged (its CRC does not match)" for name in parts.damaged_attachments]
+    found = len(parts.attachments) + len(parts.damaged_attachments)
+    if found:
+        checked = parts.attachments_checked
+        (report.applied if checked else report.absent).append(f"attachment CRCs ({checked} of {found} computed)")
+    if parts.data_end is None and not parts.damage:
+        report.absent.append("data-section CRC (no DataEnd record)")
+        if ours:
+            faults.append("no DataEnd record: the data section's end and its CRC are missing")
     if parts.data_end is not None:
         if parts.data_end.data_section_crc:
             report.applied.append("data-section CRC")
@@ -497,6 +524,24 @@ def _verify_seal(parts: _Parts, data: pd.DataFrame, meta: TestMeta, origin: str,
                           f"{len(parts.attachments)} attachments")
 
 
+def _salvage_against_seal(parts: _Parts, origin: str, report: Integrity) -> None:
+    """What salvage still verifies of a damaged project file: its test record against the seal
+    (refused when it differs), each attachment (one that differs is left out and named); the
+    channels' digests cover the whole of each channel and cannot vouch for a part of one."""
+    stored = parts.metadata.get(integrity.INTEGRITY_NAME)
+    if stored is None:
+        report.salvaged.append("the seal is missing: neither the test record nor the attachments could be verified")
+        return
+    if stored.get("metadata:seatrig.test") != integrity.record_digest(parts.metadata[METADATA_NAME]):
+        raise RecordingError(f"{origin}: damaged beyond salvage: the {METADATA_NAME} record does not match its seal")
+    for name in list(parts.attachments):
+        if stored.get(f"attachment:{name}") != integrity.blob_digest(parts.attachments[name]):
+            del parts.attachments[name]
+            report.salvaged.append(f"attachment {name} left out: it does not match its seal")
+    report.salvaged.append("the test record verified against the seal; the samples only by the CRCs of the "
+                           "chunks they came in")
+
+
 def _assemble_whole(blocks: dict[str, list[tuple[float, np.ndarray]]], meta: TestMeta) -> pd.DataFrame:
     """Salvage: each channel's blocks up to its first gap, cut to the length all channels reach."""
     dt = 1.0 / meta.sample_rate
@@ -534,6 +579,9 @@ def _assemble(blocks: dict[str, list[tuple[float, np.ndarray]]], meta: TestMeta,
             expected = t0 + samples.size * dt
         lengths[name] = sum(samples.size for _, samples in parts)
         t_first = parts[0][0] if t_first is None else t_first
+        if abs(parts[0][0] - t_first) > 0.5 * dt:
+            raise RecordingError(f"{origin}: channel {name!r} starts at t = {parts[0][0]:.6g} s, the first at "
+                                 f"{t_first:.6g} s")
     if len(set(lengths.values())) != 1:
         short = min(lengths, key=lengths.get)
         raise RecordingError(f"{origin}: channel {short!r} has {lengths[short]} samples, "

@@ -417,7 +417,7 @@ def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfi
         if same and not manifest.problems(out) and set(have["sha256"]) == set(wanted["files"]):
             return
         older = (have.get("config") or {}).get("format_version")
-        if older != FORMAT_VERSION:
+        if older is not None and older != FORMAT_VERSION:
             raise RecordingError(f"{out}: recorded in format {older}; this version writes {FORMAT_VERSION} "
                                  "(delete the folder or pass --overwrite to record it anew)")
         raise RecordingError(f"{out}: holds recordings of another configuration or truth "

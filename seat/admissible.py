@@ -107,7 +107,7 @@ RANGES = {  # (lowest, highest), SI, and where the bounds come from
     "m": (0.0, 500.0, "a seat's load: ISO 7096 tests 50-120 kg; at most 500 kg"),
     "m_s": (0.0, 100.0, "the suspension's moving parts, under 100 kg"),
     "g": (9.7, 9.9, "gravity at the Earth's surface, 9.78-9.83 m/s^2"),
-    "p0": (5.0e4, 1.2e5, "ambient pressure from 5000 m altitude to a high at sea level"),
+    "p0": (5.0e4, 2.0e5, "ambient pressure from 5000 m altitude to a deep mine (about 1.6 bar at 4 km)"),
     "kappa": (1.0, 5.0 / 3.0, "the ratio of specific heats, at most 5/3 (a monatomic gas)"),
     "R": (100.0, 5000.0, "a gas constant (air 287, hydrogen 4124 J/(kg K))"),
     "T_w": (200.0, 400.0, "a machine's surroundings, -73 to 127 degC"),

@@ -184,3 +184,11 @@ def test_bounded_fuzz_of_the_import_never_crashes_or_hangs(tmp_path):
     total = {o: sum(c[o] for c in table.values()) for o in fuzz.CSV_OUTCOMES}
     assert total["CRASH"] == 0 and total["HANG"] == 0, fuzz.format_table(table, fuzz.CSV_OUTCOMES)
     assert total["refused"] + total["accepted"] == 140
+
+
+def test_a_recording_not_named_mcap_is_refused(tmp_path):
+    """A folder's manifest lists *.mcap files: a recording named otherwise would never be found."""
+    res = cli(str(EXAMPLE), "--test", "friction", "--time", "Zeit [ms]", "--time-unit", "ms", "--decimal", ",",
+              "--column", "Weg [mm]=z:mm", "--column", "Kraft [kN]=F:kN", "--column", "Druck [barg]=p_as:barg",
+              "--load", "100", "--out", str(tmp_path / "run.MCAP"))
+    assert res.returncode == 2 and "a recording's name ends in .mcap" in res.stderr and res.stderr.count("\n") == 1

@@ -9,6 +9,7 @@ from collections import Counter
 import numpy as np
 import pandas as pd
 import pytest
+from google.protobuf import descriptor_pb2
 from mcap.writer import CompressionType, Writer
 
 import recordings
@@ -35,6 +36,13 @@ def _recompute_data_crc(raw: bytes) -> bytes:
     start, _ = _record(raw, DATA_END)
     crc = zlib.crc32(raw[:start])
     return raw[:start + 9] + crc.to_bytes(4, "little") + raw[start + 13:]
+
+
+def _recompute_attachment_crc(raw: bytes) -> bytes:
+    """The first attachment's own CRC made to match again (a forger's second step)."""
+    start, end = _record(raw, ATTACHMENT)
+    crc = zlib.crc32(raw[start + 9:end - 4])
+    return raw[:end - 4] + crc.to_bytes(4, "little") + raw[end:]
 
 
 def _replace_in(raw: bytes, opcode: int, old: bytes, new: bytes) -> bytes:
@@ -70,9 +78,11 @@ DAMAGE = [
     ("the run number forged, the data CRC recomputed",
      lambda raw: _recompute_data_crc(_replace_in(raw, METADATA, b"run\x01\x00\x00\x003", b"run\x01\x00\x00\x009")),
      "metadata seatrig.test does not match"),
-    ("an attachment forged, the data CRC recomputed",
-     lambda raw: _recompute_data_crc(_replace_in(raw, ATTACHMENT, b"0.3]", b"0.9]")),
+    ("an attachment forged, its CRC and the data CRC recomputed",
+     lambda raw: _recompute_data_crc(_recompute_attachment_crc(_replace_in(raw, ATTACHMENT, b"0.3]", b"0.9]"))),
      "attachment calibration.toml does not match"),
+    ("an attachment changed, the data CRC recomputed", lambda raw: _recompute_data_crc(
+        _replace_in(raw, ATTACHMENT, b"0.3]", b"0.9]")), "attachment calibration.toml is damaged (its CRC"),
     ("a chunk's CRC set to 0 and a byte of it changed", _zero_chunk_crc_and_flip, "is damaged"),
     ("the footer says there is no summary", _no_summary, "the footer says the file has no summary"),
     ("the data-section CRC set to 0", _zero_data_crc, "the data section's CRC was not computed"),
@@ -113,26 +123,38 @@ def test_check_refuses_in_one_line_and_says_which_checks_applied(sealed):
     assert res.returncode == 2
     err = res.stderr.strip().splitlines()
     assert len(err) == 1 and str(bad) in err[0] and "no summary" in err[0] and "--salvage" in err[0]
-    assert ("integrity: verified: chunk CRCs (1 of 1 computed), data-section CRC, summary CRC, blake2b-256 of "
-            "3 channels, the test record and 2 attachments") in res.stdout
+    assert ("integrity: verified: chunk CRCs (1 of 1 computed), attachment CRCs (2 of 2 computed), data-section "
+            "CRC, summary CRC, blake2b-256 of 3 channels, the test record and 2 attachments") in res.stdout
 
 
-def _foreign(path, crcs: bool, chunked: bool = True, **record: str):
+def _foreign(path, crcs: bool, chunked: bool = True, starts: dict | None = None, attachment: bool = False,
+             float_samples: bool = False, **record: str):
     """A recording in this format by another writer: stock mcap, no seal, CRCs as asked; ``record``
-    overrides entries of its test record."""
+    overrides entries of its test record, ``starts`` a channel's first sample time [s]; an
+    attachment where asked; ``float_samples``: the writer's own schema, with float samples."""
     block = message_class(schema_bytes())
     with open(path, "wb") as fh:
         w = Writer(fh, compression=CompressionType.ZSTD, enable_crcs=crcs, use_chunking=chunked)
         w.start(profile=PROFILE, library="labwriter 0.3")
-        sid = w.register_schema(name=SCHEMA_NAME, encoding="protobuf", data=schema_bytes())
+        schema = schema_bytes()
+        if float_samples:  # the same message name, samples declared as 32-bit floats
+            fds = descriptor_pb2.FileDescriptorSet.FromString(schema)
+            fds.file[0].message_type[0].field[2].type = descriptor_pb2.FieldDescriptorProto.TYPE_FLOAT
+            schema = fds.SerializeToString()
+            block = message_class(schema)
+        sid = w.register_schema(name=SCHEMA_NAME, encoding="protobuf", data=schema)
         for name in catalogue.KINDS["friction"].required:
             cid = w.register_channel(topic=TOPIC_PREFIX + name, message_encoding="protobuf", schema_id=sid,
                                      metadata={"unit": catalogue.CHANNELS[name].unit})
-            samples = np.full(500, 2.0e5 if name == "p_as" else 0.13)
+            samples = np.full(500, 2.0e5 if name == "p_as" else 0.125)
+            t0 = (starts or {}).get(name, 0.0)
             w.add_message(cid, log_time=0, publish_time=0,
-                          data=block(t0=0.0, dt=0.001, samples=samples).SerializeToString())
+                          data=block(t0=t0, dt=0.001, samples=samples).SerializeToString())
         meta = recordings.TestMeta("friction", "lab seat", 100.0, 1000.0, format_version="1")
         w.add_metadata(METADATA_NAME, meta.to_record() | record)
+        if attachment:
+            w.add_attachment(create_time=0, log_time=0, name="calibration.toml", media_type="application/toml",
+                             data=b"[z]\nrange = [0.0, 0.3]\n")
         w.finish()
     return path
 
@@ -242,3 +264,54 @@ def test_impossible_metadata_is_refused(tmp_path, entry, value, message):
     with pytest.raises(RecordingError) as caught:
         recordings.read(path)
     assert str(caught.value).startswith(f"{path}: {message}")
+
+
+def _flip_in(raw: bytes, opcode: int, old: bytes, new: bytes) -> bytes:
+    return _replace_in(raw, opcode, old, new)
+
+
+# found by a review of this format's reader (issue 13): each a file that must be refused
+REVIEWED = [
+    ("another writer's channels starting at different times", lambda p: _foreign(p, True, starts={"z": 5.0}),
+     "channel 'z' starts at t = 5 s"),
+    ("another writer's block with t0 = nan", lambda p: _foreign(p, True, starts={"F": float("nan")}),
+     "a sample block of channel 'F' has t0 = nan s"),
+    ("another writer's attachment changed under its CRC", lambda p: p.write_bytes(
+        _replace_in(_foreign(p, True, attachment=True).read_bytes(), ATTACHMENT, b"0.3]", b"0.9]")),
+     "attachment calibration.toml is damaged (its CRC does not match)"),
+    ("the DataEnd record's opcode flipped (0x0F -> 0x8F)",
+     lambda p: p.write_bytes((lambda raw, at: raw[:at] + b"\x8f" + raw[at + 1:])(
+         fuzz.fixture(p.parent, "friction").read_bytes(),
+         _record(fuzz.fixture(p.parent / "again", "friction").read_bytes(), DATA_END)[0])),
+     "no DataEnd record"),
+]
+
+
+@pytest.mark.parametrize("what, make, fragment", REVIEWED, ids=[r[0] for r in REVIEWED])
+def test_what_the_review_found_is_refused(tmp_path, what, make, fragment):
+    path = tmp_path / "bad.mcap"
+    (tmp_path / "again").mkdir()
+    make(path)
+    with pytest.raises(RecordingError) as caught:
+        recordings.read(path)
+    assert fragment in str(caught.value) and "\n" not in str(caught.value), str(caught.value)
+
+
+def test_another_writers_float_samples_are_decoded_by_its_own_schema(tmp_path):
+    rec = recordings.read(_foreign(tmp_path / "f.mcap", crcs=True, float_samples=True))
+    assert float(rec.data["z"].iloc[0]) == 0.125  # exact in float32 too; the fast path would misread it
+
+
+def test_salvage_still_checks_the_test_record_and_attachments(tmp_path):
+    sealed = fuzz.fixture(tmp_path, "shaker", samples=40_000)
+    raw = sealed.read_bytes()
+    cut = lambda raw: raw[:[s for op, s, _ in frames(raw) if op == CHUNK][1] + 1000]  # noqa: E731
+    forged = tmp_path / "forged.mcap"
+    forged.write_bytes(cut(_replace_in(raw, METADATA, b"100.0", b"900.0")))
+    with pytest.raises(RecordingError, match=r"damaged beyond salvage: the seatrig\.test record does not match"):
+        recordings.read(forged, salvage=True)
+    changed = tmp_path / "attachment.mcap"
+    changed.write_bytes(cut(_replace_in(raw, ATTACHMENT, b"0.3]", b"0.9]")))
+    rec = recordings.read(changed, salvage=True)
+    assert "calibration.toml" not in rec.attachments and "rig.toml" in rec.attachments
+    assert "attachment calibration.toml is damaged (its CRC does not match)" in rec.integrity.salvaged

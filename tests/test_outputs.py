@@ -142,3 +142,17 @@ def test_consumers_refuse_a_folder_that_is_not_its_manifests_campaign(tmp_path, 
     args = ["--parameters", seat.save(seat.modified(), tmp_path / "p.toml")] if command == "validate" else []
     res = run_pipeline(command, "--recordings", folder, "--out", tmp_path / "out", *args)
     _one_line_exit_2(res, str(folder), fragment, "remove manifest.json")
+
+
+@pytest.mark.parametrize("out", [".", ".."])
+def test_the_current_folder_or_one_above_is_no_output_folder(tmp_path, out):
+    """An output folder is replaced as a whole: the folder a user stands in, or its parent, must
+    never be (one line, exit 2, nothing moved)."""
+    import os
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "pipeline", "validate", "--recordings", str(tmp_path), "--out", out],
+                         cwd=tmp_path, capture_output=True, text=True,
+                         env=os.environ | {"PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    assert res.returncode == 2, res.stderr
+    assert "the current folder or one above it" in res.stderr and "Traceback" not in res.stderr

@@ -115,7 +115,7 @@ def test_bad_values_refused_naming_the_parameter(changes, names):
     ("m", 1e300, "outside [0, 500] (a seat's load: ISO 7096 tests 50-120 kg; at most 500 kg)"),
     ("m", 100e3, "outside [0, 500]"),  # g read as kg
     ("g", 981.0, "outside [9.7, 9.9] (gravity at the Earth's surface"),  # cm/s^2
-    ("p0", 1.0, "outside [50000, 120000]"),  # bar as Pa
+    ("p0", 1.0, "outside [50000, 200000]"),  # bar as Pa
     ("kappa", 1.8, "outside [1, 1.66667]"),
     ("T_w", 20.0, "outside [200, 400]"),  # degC as K
     ("d_u", 207.0, "outside [0, 1] (seat travel, under 1 m)"),  # mm as m
