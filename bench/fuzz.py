@@ -138,21 +138,29 @@ def _alarm(signum, frame):
     raise _Hang
 
 
-def outcome(path: Path, original: recordings.Recording) -> str:
-    """How the reader answers the file at ``path``, against the recording it was made from."""
+def _answer(call: Callable[[], object], refusals: tuple[type[Exception], ...]) -> tuple[str, object]:
+    """("", what ``call`` returned) when it returns within HANG_S; else ("refused", None) for a
+    one-line exception of ``refusals``, ("HANG", None) or ("CRASH", None)."""
     previous = signal.signal(signal.SIGALRM, _alarm)
     signal.setitimer(signal.ITIMER_REAL, HANG_S)
     try:
-        rec = recordings.read(path, strict=False)
-    except RecordingError as exc:
-        return "refused" if "\n" not in str(exc) else "CRASH"
+        return "", call()
+    except refusals as exc:
+        return ("refused" if "\n" not in str(exc) else "CRASH"), None
     except _Hang:
-        return "HANG"
+        return "HANG", None
     except Exception:
-        return "CRASH"
+        return "CRASH", None
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
+
+
+def outcome(path: Path, original: recordings.Recording) -> str:
+    """How the reader answers the file at ``path``, against the recording it was made from."""
+    failed, rec = _answer(lambda: recordings.read(path, strict=False), (RecordingError,))
+    if failed:
+        return failed
     same = (rec.meta == original.meta and rec.data.equals(original.data) and rec.units == original.units
             and rec.attachments == original.attachments and rec.data.index.equals(original.data.index))
     return "identical" if same else "CHANGED"
@@ -226,20 +234,10 @@ def csv_outcome(path: Path, out: Path) -> str:
 
     options = CsvOptions(time="Zeit [ms]", time_unit="ms", decimal=",", invert=("z",), seat="conventional",
                          load=100.0)
-    previous = signal.signal(signal.SIGALRM, _alarm)
-    signal.setitimer(signal.ITIMER_REAL, HANG_S)
-    try:
-        import_file(path, out, "friction", [ColumnMap.parse(c) for c in CSV_COLUMNS], options, overwrite=True)
-    except (RecordingError, UnitError, ParameterError, InputError) as exc:
-        return "refused" if "\n" not in str(exc) else "CRASH"
-    except _Hang:
-        return "HANG"
-    except Exception:
-        return "CRASH"
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-    return "accepted"
+    failed, _ = _answer(lambda: import_file(path, out, "friction", [ColumnMap.parse(c) for c in CSV_COLUMNS],
+                                            options, overwrite=True),
+                        (RecordingError, UnitError, ParameterError, InputError))
+    return failed or "accepted"
 
 
 def csv_run(n: int, seed: int, folder: Path) -> dict[str, Counter]:

@@ -236,10 +236,9 @@ def frames(raw: bytes) -> list[tuple[int, int, int]]:
     return out
 
 
-def _where(raw: bytes, k: int) -> str:
-    """Which record the damage is in: the ``k``-th (0-based), by kind and byte offset, as far as
-    the framing tells."""
-    found = frames(raw)
+def _where(found: list[tuple[int, int, int]], k: int) -> str:
+    """Which record the damage is in: the ``k``-th (0-based) of the file's framing ``found``, by
+    kind and byte offset."""
     if k >= len(found):
         return f"the file is cut short, or its framing damaged, after record {k}"
     opcode, start, _ = found[k]
@@ -256,13 +255,14 @@ def _scan(raw: bytes) -> _Parts:
     does not match, or was not computed, is the file walked again checking each chunk's CRC, which
     says which chunk is damaged.
     """
+    found = frames(raw)
     with ThreadPoolExecutor(max_workers=1) as pool:
-        crc = pool.submit(_data_section_crc, raw)
-        parts = _walk(raw, check_crcs=False)
+        crc = pool.submit(_data_section_crc, raw, found)
+        parts = _walk(raw, found, check_crcs=False)
         stored, computed = crc.result()
     if stored and stored == computed:
         return parts
-    parts = _walk(raw, check_crcs=True)
+    parts = _walk(raw, found, check_crcs=True)
     if stored and not parts.damage:
         parts.damage = "the data section is damaged (its CRC does not match)"
     return parts
@@ -270,24 +270,17 @@ def _scan(raw: bytes) -> _Parts:
 
 # the records read from the data section (mcap.records); indexes and statistics are not needed
 _READ = {Opcode.HEADER: Header, Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.MESSAGE: Message,
-         Opcode.CHUNK: Chunk,
-         Opcode.METADATA: Metadata, Opcode.ATTACHMENT: Attachment, Opcode.DATA_END: DataEnd,
-         Opcode.FOOTER: Footer}
+         Opcode.CHUNK: Chunk, Opcode.METADATA: Metadata, Opcode.ATTACHMENT: Attachment,
+         Opcode.DATA_END: DataEnd, Opcode.FOOTER: Footer}
 
 
-def _walk(raw: bytes, check_crcs: bool) -> _Parts:
-    """One pass of :func:`_scan` over the file's records (framing from :func:`frames`), with or
-    without checking the chunks' CRCs."""
+def _walk(raw: bytes, found: list[tuple[int, int, int]], check_crcs: bool) -> _Parts:
+    """One pass of :func:`_scan` over the file's records ``found`` (:func:`frames`), with or
+    without checking the chunks' CRCs; ``parts.damage`` says where it stopped."""
     parts = _Parts()
     if raw[:MAGIC_LENGTH] != MCAP0_MAGIC:
         parts.damage = "not an MCAP file (its opening magic bytes are wrong)"
         return parts
-    _walk_records(raw, frames(raw), parts, check_crcs)
-    return parts
-
-
-def _walk_records(raw: bytes, found: list[tuple[int, int, int]], parts: _Parts, check_crcs: bool) -> None:
-    """The records of :func:`_walk`, filed into ``parts`` (``parts.damage`` says where it stopped)."""
     try:
         for opcode, start, end in found:
             if opcode == Opcode.DATA_END and parts.data_end is not None:
@@ -307,29 +300,30 @@ def _walk_records(raw: bytes, found: list[tuple[int, int, int]], parts: _Parts, 
                     _take_chunk(parts, record, check_crcs)
                 except CRCValidationError:
                     parts.damage = f"chunk {parts.chunks} is damaged (its CRC does not match)"
-                    return
+                    return parts
                 except Exception as exc:  # its compressed data or its records
                     parts.damage = f"chunk {parts.chunks} is damaged ({type(exc).__name__}: {_text(exc)})"
-                    return
+                    return parts
             elif opcode == Opcode.FOOTER:
                 parts.footer = record
             else:
                 _take(parts, record)
             parts.whole += 1
     except Exception as exc:  # a record whose fields run past its length, undecodable text
-        parts.damage = f"{_where(raw, parts.whole)} ({type(exc).__name__}: {_text(exc)})"
-        return
+        parts.damage = f"{_where(found, parts.whole)} ({type(exc).__name__}: {_text(exc)})"
+        return parts
     closing = found[-1][2] if found else MAGIC_LENGTH
     if parts.footer is None or closing != len(raw) - MAGIC_LENGTH:
-        parts.damage = _where(raw, len(found))
+        parts.damage = _where(found, len(found))
     elif raw[-MAGIC_LENGTH:] != MCAP0_MAGIC:
         parts.damage = "the closing magic bytes are wrong"
+    return parts
 
 
-def _data_section_crc(raw: bytes) -> tuple[int, int]:
-    """The data-section CRC stored in the DataEnd record and the one computed over the bytes before
-    it (the magic included); (0, 0) when there is no DataEnd record."""
-    ends = [start for opcode, start, _ in frames(raw) if opcode == Opcode.DATA_END]
+def _data_section_crc(raw: bytes, found: list[tuple[int, int, int]]) -> tuple[int, int]:
+    """The data-section CRC stored in the DataEnd record (of the framing ``found``) and the one
+    computed over the bytes before it (the magic included); (0, 0) without one DataEnd record."""
+    ends = [start for opcode, start, _ in found if opcode == Opcode.DATA_END]
     if len(ends) != 1 or ends[0] + 13 > len(raw):
         return 0, 0
     return int.from_bytes(raw[ends[0] + 9:ends[0] + 13], "little"), zlib.crc32(raw[:ends[0]])
