@@ -115,6 +115,11 @@ def _cmd_recordings(args: argparse.Namespace) -> int:
     config = replace(config, sensors=replace(config.sensors, **effects))
     if args.no_shear_inertia:
         config = replace(config, shear_inertia=0.0)
+    if args.extra_damping is not None:
+        if not args.extra_damping >= 0:
+            print(f"error: --extra-damping {args.extra_damping!r}: must be >= 0 N s/m", file=sys.stderr)
+            return 2
+        config = replace(config, extra_damping=args.extra_damping)
     if args.shaker_seconds is not None:
         config = replace(config, shaker_duration=args.shaker_seconds)
     written = list(record_all(args.out, truth, config, overwrite=args.overwrite,
@@ -262,7 +267,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _validate(args: argparse.Namespace) -> int:
     from identification.common import IdentificationError
     from pipeline.identify import identify
-    from pipeline.validate import OUTPUTS, run, write
+    from pipeline.validate import OUTPUTS, REFINED, run, write
     from validation.shaker import ValidationError
     from validation.uncertainty import SAMPLES
 
@@ -281,14 +286,14 @@ def _validate(args: argparse.Namespace) -> int:
                 return 2
     try:
         samples = SAMPLES if args.samples is None else args.samples
-        v = run(folder, parameters, samples=samples, campaign=_campaign(args.campaign))
+        v = run(folder, parameters, samples=samples, campaign=_campaign(args.campaign), refined=not args.no_refine)
         out = write(v, folder, parameters, args.out, figures=not args.no_figures)
     except (ValidationError, IdentificationError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     sys.stdout.write(Path(out / "table1.md").read_text(encoding="utf-8"))
     passed = sum(c.passed is True for c in v.checks)
-    print(f"{out}: {', '.join(OUTPUTS)}, figures/ "
+    print(f"{out}: {', '.join(OUTPUTS)}{', ' + REFINED if v.refinement else ''}, figures/ "
           f"({sum(v.seconds.values()):.1f} s); checks: {passed} passed, {len(v.failed)} failed"
           + (f", {len(v.not_applicable)} not applicable" if v.not_applicable else ""))
     for c in v.checks:
@@ -400,6 +405,8 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--ideal", action="store_true", help="no sensor effects, no shear inertia")
     for name in ("anti-alias", "offsets", "noise", "quantisation", "shear-inertia"):
         rec.add_argument(f"--no-{name}", action="store_true", help=f"switch the plant's {name} off")
+    rec.add_argument("--extra-damping", type=float, default=None, metavar="N_S_PER_M",
+                     help="a viscous force in the plant's pivots beside the damper [N s/m] (the second plant)")
     rec.add_argument("--shaker-seconds", type=float, default=None, help="duration of each shaker run")
     rec.add_argument("--campaign", help="campaign file: seats, loads, excitations and runs to record "
                      "(default: the paper's)")
@@ -430,6 +437,8 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--campaign", help="campaign file: the reference condition of Table 1, the comparison of "
                      "the loads check, the figures (default: the paper's, recordings/data/campaign_paper.toml)")
     val.add_argument("--no-figures", action="store_true")
+    val.add_argument("--no-refine", action="store_true",
+                     help="validate the component-identified set as it is (no refinement on the training split)")
     val.set_defaults(func=_cmd_validate)
 
     view = sub.add_parser("view", help="recordings (and their simulation) as Rerun .rrd files, opened in the viewer")

@@ -1,6 +1,7 @@
 """``make validate``: every shaker recording against the identified seat, Table 1, and the checks.
 
-Steps: read the identified parameter set (and its covariance); compare each shaker recording
+Steps: read the identified parameter set (and its covariance); refine it on the training split
+(:mod:`identification.refinement`; not with ``--no-refine``); compare each shaker recording
 with the identified seat driven by its platform (:mod:`validation.shaker`); group the runs by
 seat, load and excitation; Table 1's rows (the campaign's reference seat and load: the paper's
 conventional seat at 100 kg); the Table 1 regression of the Appendix A seat on the same inputs;
@@ -9,9 +10,9 @@ test; exposure; the checks (:mod:`validation.checks`).
 
 Output folder (default ``out/validation``), written under a temporary name and renamed: the
 files of :data:`OUTPUTS` (``table1.csv``, ``table1.md``, ``conditions.csv`` with every seat, load
-and excitation, ``checks.txt``, ``report.md``) and ``figures/`` (those of
-:func:`pipeline.validation_figures.figures` for the campaign). An earlier result is kept as
-``<out>.previous``.
+and excitation, ``checks.txt``, ``report.md``), the refined parameter set :data:`REFINED` and
+``figures/`` (those of :func:`pipeline.validation_figures.figures` for the campaign). An earlier
+result is kept as ``<out>.previous``.
 """
 
 from __future__ import annotations
@@ -25,24 +26,28 @@ import numpy as np
 
 import recordings
 import seat
-from identification.common import Timer
+from identification.common import IdentificationError, Timer
+from identification.refinement import Refinement, refine, training_runs
 from pipeline.validation_figures import figures
 from recordings import catalogue, manifest
 from recordings.campaign import PAPER, Campaign, from_conditions
 from recordings.excitation import CLASSES, InputClass
 from recordings.folders import staged
-from seat.parameters import UNITS
+from seat.parallel import thread_map
+from seat.parameters import UNITS, dumps
 from validation import checks as vchecks
 from validation.assumptions import STEP, Assumption, sensitivities
 from validation.damping import Resonance, damping_test
 from validation.exposure import ACTION_VALUE, LIMIT_VALUE, a8, time_to_reach
+from validation.heldout import Errors, band_centres, errors
 from validation.metrics import peak_to_peak, seat_factor
-from validation.shaker import STAGE, RunComparison, ValidationError, compare, simulate_run
+from validation.shaker import STAGE, RunComparison, ValidationError, compare, resimulated, simulate_run
 from validation.table1 import Condition, conditions, of_reference, rows, to_csv, to_markdown
 from validation.uncertainty import SAMPLES, Interval, draw, propagate, read_covariance
 from validation.weighting import wk
 
 OUTPUTS = ("table1.csv", "table1.md", "conditions.csv", "checks.txt", "report.md")  # and figures/
+REFINED = "parameters_refined.toml"  # the refined parameter set, when the refinement ran
 
 
 @dataclass
@@ -62,6 +67,15 @@ class Validation:
     checks: list[vchecks.Check]
     seconds: dict[str, float] = field(default_factory=dict)
     assumptions: list[Assumption] = field(default_factory=list)  # values not identified, with their effect
+    training: list[Path] = field(default_factory=list)  # the refinement's training split
+    refinement: Refinement | None = None  # None with --no-refine
+    errors: list[Errors] = field(default_factory=list)  # the validated model's, per condition, held-out runs
+    component_errors: list[Errors] = field(default_factory=list)  # the component-only model's
+
+    @property
+    def model(self) -> str:
+        """Which model the checks judge: "refined" or "component-only"."""
+        return "component-only" if self.refinement is None else "refined"
 
     @property
     def failed(self) -> list[vchecks.Check]:
@@ -123,21 +137,36 @@ def _campaign_of(runs: list[RunComparison]) -> Campaign:
                            float(runs[0].t[-1] - runs[0].t[0]))
 
 
-def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign: Campaign | None = None) -> Validation:
+def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign: Campaign | None = None,
+        refined: bool = True) -> Validation:
     """Validate the parameter file ``parameters`` on the shaker recordings of ``recordings_dir``;
     Table 1, the checks and the figures are those of ``campaign`` (default: the paper's when the
-    recordings hold its reference condition, else the campaign the recordings amount to)."""
+    recordings hold its reference condition, else the campaign the recordings amount to). With
+    ``refined`` the parameters are first refined on the training split (run 1 of each excitation
+    at the reference condition) and the refined model is the one validated; either way the
+    targets are judged on the runs outside the split."""
     seconds = {}
     if not parameters.exists():
         raise ValidationError(STAGE, f"{parameters}: no identified parameter set (make identify)")
-    p = seat.load(parameters)
+    component = seat.load(parameters)
     shaker, damping = _recordings(recordings_dir)
     with Timer() as t:
         classes = (campaign or PAPER).input_classes
-        runs = [compare(path, p, classes) for path in shaker]
+        component_runs = thread_map(lambda path: compare(path, component, classes), shaker)
     seconds["shaker runs"] = t.seconds
-    campaign = campaign or _campaign_of(runs)
+    campaign = campaign or _campaign_of(component_runs)
     ref = campaign.reference
+    training = training_runs(shaker, ref.seat, ref.load)
+    refinement, p, runs = None, component, component_runs
+    if refined:
+        with Timer() as t:
+            try:
+                refinement = refine(parameters, training, component)
+            except IdentificationError as exc:
+                raise ValidationError("refinement", str(exc).removeprefix("refinement: ")) from None
+            p = refinement.refined
+            runs = thread_map(lambda r: resimulated(r, p), component_runs)
+        seconds["refinement"] = t.seconds
     conds = conditions(runs, ref)
     table = rows(conds, ref)
     with Timer() as t:
@@ -159,14 +188,21 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     with Timer() as t:
         assumed = sensitivities(p, parameters, [c for c in conds if c.load == ref.load])
     seconds["assumptions"] = t.seconds
-    found = (vchecks.table1_regression(appendix, ref) + vchecks.model_against_measurement(conds)
+    split = set(training)
+    with Timer() as t:
+        errs = errors(conds, split)
+        component_errs = errors(conditions(component_runs, ref), split) if refined else errs
+    seconds["held-out comparison"] = t.seconds
+    model = "component-only" if refinement is None else "refined"
+    found = (vchecks.table1_regression(appendix, ref) + vchecks.held_out(errs, model)
+             + (vchecks.refinement(refinement) if refinement else [])
              + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison))
     if not table:
         found.append(vchecks.Check.not_applicable("Table 1", f"no shaker runs of the {ref.seat} seat at "
                                                   f"{ref.load:g} kg (the campaign's reference)"))
     found += [vchecks.Check(f"assumption {a.name}", None, a.line()) for a in assumed]
     return Validation(campaign, p, runs, conds, table, appendix, intervals, refused, samples, resonances, found,
-                      seconds, assumed)
+                      seconds, assumed, training, refinement, errs, component_errs)
 
 
 # --- what it writes ----------------------------------------------------------------------------
@@ -217,6 +253,65 @@ def _assumptions_md(assumed: list[Assumption]) -> list[str]:
     return [*out, ""]
 
 
+def refinement_md(r: Refinement) -> list[str]:
+    """The report's refinement section: the training split, the candidates and why each was chosen
+    or not, their correlation from the shaker runs alone, the refined values and their moves."""
+    out = ["## Refinement on the shaker runs' training split", "",
+           f"Training runs: {', '.join(f'`{p.name}`' for p in r.training)} ({r.bands} coherent band values; "
+           f"{r.evaluations} simulations of the split, {r.seconds:.1f} s). Residuals: ln(simulated/measured) "
+           "band r.m.s. of the seat acceleration and the deflection in the 1/3-octave bands of 0.5-10 Hz "
+           "with measured coherence ≥ 0.9; r.m.s. of those residuals at the component set "
+           f"{r.start_rms[0]:.2%} (acceleration), {r.start_rms[1]:.2%} (deflection); at the refined set "
+           f"{r.residual_rms[0]:.2%}, {r.residual_rms[1]:.2%}.", "",
+           "| candidate | start | prior σ | prior from | σ from the shaker runs alone | refined | σ | moved | "
+           "decision |", "|---|---|---|---|---|---|---|---|---|"]
+    for n in r.names:
+        pr = r.priors[n]
+        refined = (f"{getattr(r.refined, n):.6g} | {r.stderr[n]:.3g} | {r.moved(n):+.1f} σ" if n in r.chosen
+                   else "– | – | –")
+        out.append(f"| {n} [{UNITS[n]}] | {pr.value:.6g} | {pr.sigma:.3g} | {pr.source} | "
+                   f"{r.shaker_sigma[n]:.3g} | {refined} | {r.why[n]} |")
+    out += ["", "Correlation of the candidates from the shaker runs alone (all jointly):", "",
+            "| | " + " | ".join(r.names) + " |", "|---|" + "---|" * len(r.names)]
+    out += [f"| {n} | " + " | ".join(f"{x:+.2f}" for x in row) + " |" for n, row in zip(r.names, r.correlation,
+                                                                                       strict=True)]
+    flagged = r.flagged()
+    out += ["", (f"**Flagged** (moved beyond {vchecks.MOVE_LIMIT:g} component standard errors: the component "
+                 f"test and the shaker disagree, a model structure error): {', '.join(flagged)}.") if flagged
+            else f"No component-stage value moved beyond {vchecks.MOVE_LIMIT:g} of its standard errors.", ""]
+    return out
+
+
+def _pct(x: float) -> str:
+    return "–" if not np.isfinite(x) else f"{x:+.2%}"
+
+
+def held_out_md(v: Validation) -> list[str]:
+    """Per condition, the component-only and the refined model's errors side by side, and the
+    held-out conditions' mean and sign balance."""
+    both = v.refinement is not None
+    out = ["## Held out: the runs the refinement did not fit", "",
+           f"Training split: {', '.join(p.name for p in v.training) or 'none'}. Errors are (simulated − measured) "
+           "/ measured over each condition's runs outside the split; |Ha|: the worst 1/3-octave band of "
+           f"0.5-10 Hz with coherence ≥ 0.9 (centres {', '.join(f'{f:.2g}' for f in band_centres())} Hz).", "",
+           "| condition | split | runs | SEAT: component-only | SEAT: refined | travel: component-only | "
+           r"travel: refined | worst \|Ha\|: component-only | refined |", "|---|---|---|---|---|---|---|---|---|"]
+    for e, c in zip(v.errors, v.component_errors, strict=True):
+        r = e if both else None
+        out.append(f"| {e.label} | {'held out' if e.held_out else 'training condition'} | {e.runs} | "
+                   f"{_pct(c.seat_error)} | {_pct(r.seat_error) if r else '–'} | {_pct(c.travel_error)} | "
+                   f"{_pct(r.travel_error) if r else '–'} | {_pct(c.worst_ha)} | {_pct(r.worst_ha) if r else '–'} |")
+    for name, errs in (("component-only", v.component_errors), ("refined", v.errors if both else [])):
+        judged = np.array([e.seat_error for e in errs if e.held_out])
+        if judged.size:
+            out += ["", f"{name}: mean SEAT error over {judged.size} held-out conditions {judged.mean():+.2%} "
+                    f"(limit ±{vchecks.mean_seat_limit(judged.size):.2%}); {int((judged > 0).sum())} above, "
+                    f"{int((judged < 0).sum())} below the measurement; travel errors "
+                    f"{min(e.travel_error for e in errs if e.held_out):+.2%} to "
+                    f"{max(e.travel_error for e in errs if e.held_out):+.2%}."]
+    return [*out, ""]
+
+
 def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
     out = ["# Validation report", "",
            f"Recordings `{recordings_dir}`; parameters `{parameters}`. {len(v.runs)} shaker runs in "
@@ -249,7 +344,8 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
     out += ["", "### Regression: the Appendix A conventional seat on the same inputs", ""]
     for exc, (s, d) in v.appendix_a.items():
         out.append(f"- {exc}: SEAT {s:.4f}, travel {d * 1e3:.1f} mm")
-    out += ["", "## Checks", "", "```", *[c.line() for c in v.checks], "```", ""]
+    out += ["", *(refinement_md(v.refinement) if v.refinement else []), *held_out_md(v)]
+    out += ["## Checks", "", f"The {v.model} model's.", "", "```", *[c.line() for c in v.checks], "```", ""]
     out += _assumptions_md(v.assumptions)
     out += ["## Every condition", "", "| seat | load [kg] | excitation | runs | SEAT meas | SEAT sim | "
             "SEAT spectral (meas) | travel meas [mm] | travel sim [mm] | a_wP [m/s²] | a_wS meas | VDV meas "
@@ -288,6 +384,16 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
     return "\n".join(out)
 
 
+def refined_toml(r: Refinement, parameters: Path) -> str:
+    """The refined parameter set as a parameter file every command reads (``seat.load``), with
+    what it rests on in its header."""
+    head = [f"# Refined by `make validate` (identification/refinement.py) from {parameters} on the shaker runs",
+            f"# {', '.join(p.name for p in r.training)}; SI units throughout."]
+    head += [f"# {n}: {r.priors[n].value:.6g} ({r.priors[n].source}) -> {getattr(r.refined, n):.6g} ± "
+             f"{r.stderr[n]:.3g} {UNITS[n]}" for n in r.chosen]
+    return "\n".join(head) + "\n" + dumps(r.refined)
+
+
 def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figures: bool = True) -> Path:
     """Write the validation's files to ``out`` (via ``<out>.partial``; an earlier one kept as ``.previous``)."""
     with staged(out) as tmp:
@@ -296,6 +402,8 @@ def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figu
                  "report.md": report_md(v, recordings_dir, parameters)}
         for name in OUTPUTS:
             (tmp / name).write_text(texts[name], encoding="utf-8")
+        if v.refinement is not None:
+            (tmp / REFINED).write_text(refined_toml(v.refinement, parameters), encoding="utf-8")
         if figures:
             from pipeline.validation_figures import draw_all
 

@@ -5,12 +5,15 @@ comparison's seats at each of its loads). :func:`figures` lists them, for the re
 
 from __future__ import annotations
 
+import multiprocessing
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from recordings.campaign import Campaign, Comparison, Reference
+from seat.parallel import workers
 from validation.table1 import Condition
 
 F_RANGE = (0.5, 20.0)  # Hz, drawn
@@ -61,6 +64,8 @@ def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, .
         row[1].plot(f[m], h1[m], ":", lw=0.9, label="|H1| measured")
         row[1].plot(f[m], coh[m], color="0.6", lw=0.7, label="coherence (measured)")
         row[1].set_yscale("log")
+        _decades(row[0])
+        _decades(row[1])
         row[1].set_ylabel("transmissibility, coherence [-]")
         row[1].set_title(f"{exc}: transmissibility")
         _legend(row[1])
@@ -99,6 +104,17 @@ def time_series(conds: list[Condition], reference: Reference, excitations: tuple
     plt.close(fig)
 
 
+DECADES = 6  # a log axis shows this many decades below its largest value (a PSD's floor is noise)
+
+
+def _decades(ax) -> None:
+    """Limit a log axis to DECADES below its top: a floor near 0 would draw tens of empty decades
+    and cost matplotlib seconds of tick layout."""
+    low, high = ax.get_ylim()
+    if high > 0:
+        ax.set_ylim(max(low, high / 10**DECADES), high)
+
+
 def _legend(ax) -> None:
     """A legend where the axes drew something to label (a condition not run draws nothing)."""
     if ax.get_legend_handles_labels()[0]:
@@ -123,6 +139,8 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
         row[0].set_ylabel("PSD [(m/s²)²/Hz]")
         row[0].set_title(f"{exc}: measured acceleration PSDs")
         row[1].set_yscale("log")
+        _decades(row[0])
+        _decades(row[1])
         row[1].set_ylabel("Ha [-]")
         row[1].axvline(comparison.band[1], color="0.7", lw=0.7)
         row[1].set_title(f"{exc}: measured transmissibility")
@@ -160,8 +178,30 @@ def figures(campaign: Campaign, conds: list[Condition] | None = None
     return out
 
 
+_PENDING: tuple = ()  # (figures, conditions, folder) for the forked drawing processes
+
+
+def _draw_one(k: int) -> None:
+    figs, conds, folder = _PENDING
+    name, _caption, draw = figs[k]
+    draw(conds, folder / name)
+
+
 def draw_all(v, folder: Path) -> None:
-    """Every figure of :func:`figures` for the validation ``v`` into ``folder``."""
+    """Every figure of :func:`figures` for the validation ``v`` into ``folder``, one process per
+    figure on the cores there are (matplotlib draws in one thread; forked, the children share the
+    recordings' arrays without copying them)."""
+    global _PENDING
     folder.mkdir(parents=True, exist_ok=True)
-    for name, _caption, draw in figures(v.campaign, v.conditions):
-        draw(v.conditions, folder / name)
+    figs = figures(v.campaign, v.conditions)
+    n = min(workers(), len(figs))
+    if n < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        for name, _caption, draw in figs:
+            draw(v.conditions, folder / name)
+        return
+    _PENDING = (figs, v.conditions, folder)
+    try:
+        with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("fork")) as pool:
+            list(pool.map(_draw_one, range(len(figs))))
+    finally:
+        _PENDING = ()

@@ -38,6 +38,9 @@ class RigConfig:
     seed: int = 1
     sensors: sensors.SensorEffects = field(default_factory=sensors.SensorEffects)
     shear_inertia: float = 4.0  # kg moving with z; 0 switches the effect off
+    # N s/m, a viscous force in the mechanism's pivots beside the damper (the second plant's
+    # effect, docs/validation.md "The second plant"); 0, the default, has none
+    extra_damping: float = 0.0
     oversample: int = 4  # plant rate / sample rate
     # the campaign played (default: the paper's, recordings/data/campaign_paper.toml; for_campaign)
     shaker_duration: float = PAPER.shaker_duration  # s
@@ -78,6 +81,8 @@ class RigConfig:
         d["format_version"] = FORMAT_VERSION
         if not self.excitation_classes:
             del d["excitation_classes"]  # the paper's campaign: the manifest as before
+        if not self.extra_damping:
+            del d["extra_damping"]  # the default plant: the manifest as before
         d["wnp_rms"] = excitation.WNP_RMS  # recordings made at another WNP level are other recordings
         return d
 
@@ -244,10 +249,12 @@ def _damper(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> dict
 
 def _suspension(p: seat.SeatParameters, z: np.ndarray, load: float, rate: float,
                 config: RigConfig) -> dict[str, np.ndarray]:
-    """The whole suspension moved by the rig: the load cell reads ΣF less the mechanism's inertia."""
+    """The whole suspension moved by the rig: the load cell reads ΣF less the mechanism's inertia
+    and its pivots' viscous force."""
     out = seat.simulate_prescribed(p, z, rate, load)
-    z_ddot = np.gradient(out["z_dot"].to_numpy(), 1 / rate)
-    F = out["F_total"].to_numpy() - config.shear_inertia * z_ddot
+    z_dot = out["z_dot"].to_numpy()
+    z_ddot = np.gradient(z_dot, 1 / rate)
+    F = out["F_total"].to_numpy() - config.shear_inertia * z_ddot - config.extra_damping * z_dot
     return {"F": F, "z": z, "p_as": out["p_as"].to_numpy()}
 
 
@@ -299,7 +306,7 @@ def _throttle(run: Run, truth: Truth, config: RigConfig, rate: float, rng) -> di
 
 def _shake(p: seat.SeatParameters, acc: np.ndarray, load: float, rate: float,
            config: RigConfig) -> dict[str, np.ndarray]:
-    out = seat.simulate(p, acc, rate, load, shear_inertia=config.shear_inertia)
+    out = seat.simulate(p, acc, rate, load, shear_inertia=config.shear_inertia, extra_damping=config.extra_damping)
     return {"a_platform": acc, "x_platform": excitation.displacement(acc, rate),
             "a_seat": out["x_ddot"].to_numpy(), "z": out["z"].to_numpy()}
 
@@ -379,7 +386,8 @@ def record_runs(folder: Path | str, truth: Truth, config: RigConfig,
 
 def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:
     rig = ["# virtual rig configuration (recordings/virtual_rig.py)", f"seed = {config.seed}",
-           f"shear_inertia_kg = {config.shear_inertia!r}", f"oversample = {config.oversample}",
+           f"shear_inertia_kg = {config.shear_inertia!r}", f"extra_damping_N_s_per_m = {config.extra_damping!r}",
+           f"oversample = {config.oversample}",
            f"lab_grade_friction = {str(config.lab_grade_friction).lower()}",
            "[sensor_effects]"] + [f"{k} = {str(v).lower()}" for k, v in asdict(config.sensors).items()]
     calibration = ["# sensor chain: noise r.m.s., offset bound, 16-bit range, in SI",

@@ -62,7 +62,7 @@ def buffers(v: Mapping[str, float]) -> Problems:
 
 def masses(v: Mapping[str, float]) -> Problems:
     """Eqs. 2, 12: a positive load and gravity, a suspension mass >= 0."""
-    return _positive(v, "m", "g") + _non_negative(v, "m_s")
+    return _positive(v, "m", "g") + _non_negative(v, "m_s", "m_sh")
 
 
 def gas(v: Mapping[str, float]) -> Problems:
@@ -106,6 +106,7 @@ RANGES = {  # (lowest, highest), SI, and where the bounds come from
     "d_d": (0.0, 1.0, "seat travel, under 1 m"), "d_u": (0.0, 1.0, "seat travel, under 1 m"),
     "m": (0.0, 500.0, "a seat's load: ISO 7096 tests 50-120 kg; at most 500 kg"),
     "m_s": (0.0, 100.0, "the suspension's moving parts, under 100 kg"),
+    "m_sh": (0.0, 100.0, "the suspension's moving parts, under 100 kg"),
     "g": (9.7, 9.9, "gravity at the Earth's surface, 9.78-9.83 m/s^2"),
     "p0": (5.0e4, 2.0e5, "ambient pressure from 5000 m altitude to a deep mine (about 1.6 bar at 4 km)"),
     "kappa": (1.0, 5.0 / 3.0, "the ratio of specific heats, at most 5/3 (a monatomic gas)"),

@@ -41,17 +41,17 @@ from seat.layout import N_PARAMS, N_STATE, O_INDEX, P_INDEX, S_INDEX, tuple_help
 # fastmath limited to reciprocals and fused multiply-add (no reassociation, no NaN/inf
 # assumptions): divisions by parameters become multiplications hoisted out of the loop.
 FASTMATH = {"arcp", "contract"}
-_JIT = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH}
+_JIT = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH, "nogil": True}  # threads: seat.parallel
 _INLINE = _JIT | {"inline": "always"}  # helpers: no call (and no array refcount) per stage
 
 # the parameter vector's slots, by name (seat.layout generates the layout from SeatParameters)
 (A_EF, DELTA_AS, H0, A_AS, ALPHA_AS, D1, D2, D3, DELTA_D, K_FF, BETA, GAMMA, K_D1, K_D3, K_U1,
  K_U3, D_D, D_U, M_TOT, G, P0, KAPPA, R, T_W, V_ADD, A_ADD, ALPHA_ADD, C, B, RHO_NORM, T_NORM,
- R_LAM, RESERVOIR, INERTIA_RATIO) = (P_INDEX[name] for name in (
+ R_LAM, RESERVOIR, INERTIA_RATIO, C_PLANT) = (P_INDEX[name] for name in (
     "A_ef", "delta_as", "h0", "A_as", "alpha_as", "d1", "d2", "d3", "delta_d", "k_ff", "beta",
     "gamma", "k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u", "M_tot", "g", "p0", "kappa", "R", "T_w",
     "V_add", "A_add", "alpha_add", "C", "b", "rho_norm", "T_norm", "r_lam", "reservoir",
-    "inertia_ratio"))
+    "inertia_ratio", "c_plant"))
 # output columns, by name
 (O_Z, O_Z_DOT, O_X_DDOT, O_F_AS, O_F_D, O_F_FF, O_F_B, O_P_AS, O_P_ADD, O_M_AS, O_M_ADD, O_MDOT,
  O_T_AS, O_T_ADD) = (O_INDEX[name] for name in (
@@ -100,12 +100,13 @@ def _suspension_force(z, v, F, p_as, P):
 def _shaker_rates(y, a_s, P):
     """dy/dt on the shaker, in the order of STATE; ``a_s`` is the platform acceleration [m/s²] (eq. 2 in z).
 
-    INERTIA_RATIO = M/(M + m_sh) adds the shear mechanism's inertia m_sh moving with z (a
-    plant effect the paper's model neglects; 1 in the model): (M + m_sh) z̈ = ΣF - M g - M ẍ_s.
+    INERTIA_RATIO = M/(M + m_sh) adds the shear mechanism's inertia m_sh moving with z (1 in the
+    paper's model; docs/model.md, departure 10): (M + m_sh) z̈ = ΣF - c_plant ż - M g - M ẍ_s, with
+    C_PLANT a viscous force only a virtual plant has (0 in the model).
     """
     z, v, F, p_as, p_add, m_as, m_add = y
     F_dot, p_as_dot, p_add_dot, mdot = _gas_rates(z, v, F, p_as, p_add, m_as, m_add, P)
-    acc = P[INERTIA_RATIO] * (_suspension_force(z, v, F, p_as, P) / P[M_TOT] - P[G] - a_s)
+    acc = P[INERTIA_RATIO] * ((_suspension_force(z, v, F, p_as, P) - P[C_PLANT] * v) / P[M_TOT] - P[G] - a_s)
     return (v, acc, F_dot, p_as_dot, p_add_dot, mdot, -mdot)
 
 

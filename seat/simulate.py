@@ -58,11 +58,12 @@ class InputError(ValueError):
 
 
 def parameter_vector(p: SeatParameters, load_mass: float, switch_off: Iterable[str] = (),
-                     shear_inertia: float = 0.0) -> np.ndarray:
+                     shear_inertia: float = 0.0, extra_damping: float = 0.0) -> np.ndarray:
     """The kernel's parameter vector; ``switch_off`` removes components by name (see SWITCHES).
 
-    ``shear_inertia`` [kg] is the shear mechanism's effective mass moving with z, which the
-    paper's model neglects (0 there); the virtual rig's plant sets it.
+    ``shear_inertia`` [kg] is a plant's shear-mechanism mass moving with z beyond the model's own
+    ``p.m_sh`` (the paper's model has neither); ``extra_damping`` [N s/m] a plant's viscous force
+    beside the damper. The virtual rig's plants set them; the model leaves them 0.
     """
     off = set(switch_off)
     unknown = off - set(SWITCHES)
@@ -71,10 +72,12 @@ def parameter_vector(p: SeatParameters, load_mass: float, switch_off: Iterable[s
                          f"(known: {', '.join(SWITCHES)})")
     if not (isinstance(shear_inertia, numbers.Real) and math.isfinite(shear_inertia) and shear_inertia >= 0):
         raise InputError(f"shear_inertia: must be a mass >= 0 kg, got {shear_inertia!r}")
+    if not (isinstance(extra_damping, numbers.Real) and math.isfinite(extra_damping) and extra_damping >= 0):
+        raise InputError(f"extra_damping: must be a damping coefficient >= 0 N s/m, got {extra_damping!r}")
     values = {name: float(getattr(p, name)) for name in NUMERIC}
     m_tot = load_mass + p.m_s
     values |= {"M_tot": m_tot, "reservoir": 1.0 if p.reservoir else 0.0,
-               "inertia_ratio": m_tot / (m_tot + shear_inertia)}
+               "inertia_ratio": m_tot / (m_tot + p.m_sh + shear_inertia), "c_plant": float(extra_damping)}
     for component in off:
         values |= dict.fromkeys(SWITCHED_OFF[component], 0.0)
     P = np.array([values[name] for name in layout.PARAMETERS])  # every slot by name: none is left 0
@@ -149,18 +152,20 @@ def _load(p: SeatParameters, load_mass: float | None) -> float:
 
 def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: float | None = None,
              *, z_initial: float | None = None, substeps: int | None = None,
-             switch_off: Iterable[str] = (), shear_inertia: float = 0.0) -> pd.DataFrame:
+             switch_off: Iterable[str] = (), shear_inertia: float = 0.0,
+             extra_damping: float = 0.0) -> pd.DataFrame:
     """The seat on the shaker, driven by the platform acceleration [m/s²] sampled at ``fs`` [Hz].
 
     The seat starts at rest, levelled at ride height for ``load_mass`` [kg] (default ``p.m``);
     ``z_initial`` [m] starts it elsewhere with the same air mass (isothermal). Only the platform
     acceleration enters the equation of motion (eq. 2 in the relative coordinate).
-    ``shear_inertia`` [kg] adds the mechanism's inertia the model neglects (virtual rig only).
+    ``shear_inertia`` [kg] and ``extra_damping`` [N s/m] add a plant's effects the model
+    neglects (virtual rig only; :func:`parameter_vector`).
     """
     a_s = _signal(platform_acc, "platform_acc")
     n_sub = _check_rate(fs, substeps)
     mass = _load(p, load_mass)
-    P = parameter_vector(p, mass, switch_off, shear_inertia)
+    P = parameter_vector(p, mass, switch_off, shear_inertia, extra_damping)
     s = initial_state(p, mass, z_initial)
     y0 = _state_vector(s)
     out = np.empty((a_s.size, len(layout.COLUMNS)))

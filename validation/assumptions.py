@@ -19,13 +19,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import seat
+from seat.parallel import thread_map
 from seat.parameters import UNITS
-from validation.metrics import peak_to_peak, seat_factor
+from validation.metrics import peak_to_peak, weighted_rms
 from validation.shaker import seat_for, simulate_run
 from validation.table1 import Condition
 
 STEP = 0.10  # each assumption moved by +10 %
-NOT_ASSUMPTIONS = ("m", "g", "kappa", "R", "rho_norm", "T_norm", "r_lam")  # the load, constants, standards, model
+# the load, constants, standards, the model's own terms (m_sh: 0 is the paper's model, a move of
+# +10 % of it none; the refinement sets it from the shaker runs)
+NOT_ASSUMPTIONS = ("m", "g", "kappa", "R", "rho_norm", "T_norm", "r_lam", "m_sh")
 
 
 @dataclass(frozen=True)
@@ -70,23 +73,25 @@ def sensitivities(p: seat.SeatParameters, parameters: Path, conds: list[Conditio
     """Each assumption with the change of SEAT and travel on the first run of each of ``conds``
     when it is moved by STEP, largest first."""
     runs = [(c, c.runs[0]) for c in conds if c.runs]
-    base = {}
-    for c, r in runs:
-        a_p, fs = r.signals["a_platform"], r.meta.sample_rate
-        a_sim, z_sim = simulate_run(seat_for(p, r.meta), a_p, fs, c.load)
-        base[_label(c)] = (seat_factor(a_p, a_sim, fs), peak_to_peak(z_sim))
-    out = []
+
+    def response(q: seat.SeatParameters) -> dict[str, tuple[float, float]]:
+        """SEAT and travel of ``q`` on each condition's first run."""
+        out = {}
+        for c, r in runs:
+            a_sim, z_sim = simulate_run(seat_for(q, r.meta), r.signals["a_platform"], r.meta.sample_rate, c.load)
+            out[_label(c)] = (weighted_rms(a_sim, r.meta.sample_rate) / r.measured.a_w_platform, peak_to_peak(z_sim))
+        return out
+
+    moved: dict[str, tuple[float, str, seat.SeatParameters]] = {}
     for name, source in assumed(parameters).items():
         value = float(getattr(p, name))
         try:
-            moved = p.replace(**{name: value * (1 + STEP)})
+            moved[name] = (value, source, p.replace(**{name: value * (1 + STEP)}))
         except seat.ParameterError:
             continue  # moved out of the admissible set: no sensitivity to report
-        effect = {}
-        for c, r in runs:
-            a_p, fs = r.signals["a_platform"], r.meta.sample_rate
-            a_sim, z_sim = simulate_run(seat_for(moved, r.meta), a_p, fs, c.load)
-            s0, d0 = base[_label(c)]
-            effect[_label(c)] = (seat_factor(a_p, a_sim, fs) / s0 - 1, peak_to_peak(z_sim) / d0 - 1)
+    base, *responses = thread_map(response, [p] + [q for _, _, q in moved.values()])
+    out = []
+    for (name, (value, source, _q)), res in zip(moved.items(), responses, strict=True):
+        effect = {k: (s / base[k][0] - 1, d / base[k][1] - 1) for k, (s, d) in res.items()}
         out.append(Assumption(name, value, source, effect))
     return sorted(out, key=lambda a: -a.largest)

@@ -10,11 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
+from recordings.spectra import spectra
 from validation.weighting import WK, Weighting, weight
-
-SEGMENT_S = 16.0  # s, Welch segment: Δf = 0.0625 Hz
 
 
 def rms(x: np.ndarray) -> float:
@@ -47,15 +45,10 @@ def peak_to_peak(x: np.ndarray) -> float:
     return float(np.ptp(np.asarray(x, dtype=float)))
 
 
-def _welch_settings(fs: float, n: int) -> dict:
-    nperseg = min(n, round(SEGMENT_S * fs))
-    return {"fs": fs, "window": "hann", "nperseg": nperseg, "noverlap": nperseg // 2, "detrend": "constant"}
-
-
 def psd(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     """One-sided Welch PSD (f [Hz], G [unit²/Hz]) with the module's settings."""
-    x = np.asarray(x, dtype=float)
-    return signal.welch(x, **_welch_settings(fs, x.size))
+    t = spectra(fs, x)
+    return t.f, t.density(0)
 
 
 def seat_factor_spectral(platform_acc: np.ndarray, seat_acc: np.ndarray, fs: float) -> float:
@@ -105,12 +98,8 @@ class Transmissibility:
 
 def transmissibility(platform_acc: np.ndarray, seat_acc: np.ndarray, fs: float) -> Transmissibility:
     """H1, Ha and coherence from Welch spectra with the module's settings (standards §4)."""
-    x, y = np.asarray(platform_acc, float), np.asarray(seat_acc, float)
-    settings = _welch_settings(fs, x.size)
-    f, g_xx = signal.welch(x, **settings)
-    _, g_yy = signal.welch(y, **settings)
-    _, g_xy = signal.csd(x, y, **settings)
-    return Transmissibility(f, g_xx, g_yy, g_xy)
+    t = spectra(fs, platform_acc, seat_acc)
+    return Transmissibility(t.f, t.density(0), t.density(1), t.density(0, 1))
 
 
 def band_transmissibility(platform_acc: np.ndarray, seat_acc: np.ndarray, fs: float,

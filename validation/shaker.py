@@ -9,7 +9,7 @@ the same quantities (:class:`Quantities`), and their relative errors follow.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -156,3 +156,15 @@ def compare(path: Path, p: seat.SeatParameters, classes: dict[str, InputClass] =
     return RunComparison(path, rec.meta, measured, simulated, check,
                          rec.data.index.to_numpy(),
                          {"a_platform": a_p, "a_seat": a_s, "z": z, "a_seat_sim": a_sim, "z_sim": z_sim}, unchecked)
+
+
+def resimulated(run: RunComparison, p: seat.SeatParameters) -> RunComparison:
+    """``run`` compared with another parameter set ``p``: its measurement kept, its simulation
+    made again (the refined model beside the component-only one)."""
+    s, fs = run.signals, run.meta.sample_rate
+    try:
+        a_sim, z_sim = simulate_run(seat_for(p, run.meta), s["a_platform"], fs, run.meta.load_mass)
+    except (seat.InputError, seat.ParameterError) as exc:
+        raise ValidationError(STAGE, f"{run.path}: {exc}") from None
+    simulated = quantities(s["a_platform"], a_sim, z_sim, fs, run.measured.a_w_platform)
+    return replace(run, simulated=simulated, signals=s | {"a_seat_sim": a_sim, "z_sim": z_sim})

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import seat
+from seat.parallel import thread_map
 from validation.metrics import peak_to_peak, weighted_rms
 from validation.shaker import STAGE, ValidationError, seat_for, simulate_run
 from validation.table1 import Condition
@@ -82,14 +83,14 @@ class Interval:
 
 def propagate(draws: list[seat.SeatParameters], cond: Condition) -> tuple[Interval, Interval]:
     """(SEAT, travel [m]) intervals of the runs' means of ``cond`` over the parameter draws."""
-    seats, travels = [], []
-    for q in draws:
+    def one(q: seat.SeatParameters) -> tuple[float, float]:
         s, d = [], []
         for r in cond.runs:
             a_p = r.signals["a_platform"]
             a_sim, z_sim = simulate_run(seat_for(q, r.meta), a_p, r.meta.sample_rate, r.meta.load_mass)
             s.append(weighted_rms(a_sim, r.meta.sample_rate) / r.measured.a_w_platform)
             d.append(peak_to_peak(z_sim))
-        seats.append(np.mean(s))
-        travels.append(np.mean(d))
+        return float(np.mean(s)), float(np.mean(d))
+
+    seats, travels = zip(*thread_map(one, draws), strict=True) if draws else ((), ())
     return Interval.of(np.array(seats)), Interval.of(np.array(travels))
