@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench coverage fuzz lint clean recordings identify validate view optimise
+.PHONY: setup test bench coverage fuzz lint clean recordings identify validate view optimise second-plant
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -47,11 +47,22 @@ recordings: $(STAMP)
 identify: $(STAMP) $(if $(RECORDINGS),,recordings)
 	$(BIN)/python -m pipeline identify --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/identification
 
-# the main job: shaker runs against the identified seat, Table 1 and its checks (identifies first
-# when out/identification is missing or was made from other recordings); exit 1 when a check fails.
-# CAMPAIGN=file.toml names a laboratory's campaign (reference condition, comparison, figures)
+# the main job: the identified seat refined on the training split (run 1 of each excitation at the
+# reference condition), then every shaker run against it, Table 1 and its checks on the held-out
+# runs (identifies first when out/identification is missing or was made from other recordings);
+# exit 1 when a check fails. CAMPAIGN=file.toml names a laboratory's campaign (reference
+# condition, comparison, figures); NO_REFINE=1 validates the component-identified set as it is
 validate: $(STAMP) $(if $(RECORDINGS),,recordings)
-	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation $(if $(CAMPAIGN),--campaign $(CAMPAIGN))
+	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation $(if $(CAMPAIGN),--campaign $(CAMPAIGN)) $(if $(NO_REFINE),--no-refine)
+
+# the second plant (docs/validation.md): no shear inertia, 150 N s/m of pivot damping the model
+# lacks; recorded, identified and validated under data/second_plant and out/second_plant (about 4
+# minutes); exit 1 when a held-out check fails there, as the report says by how much
+SECOND_PLANT := data/second_plant
+second-plant: $(STAMP)
+	$(BIN)/python -m pipeline recordings --out $(SECOND_PLANT) --seed $(SEED) --no-shear-inertia --extra-damping 150
+	$(BIN)/python -m pipeline identify --recordings $(SECOND_PLANT) --out out/second_plant/identification
+	$(BIN)/python -m pipeline validate --recordings $(SECOND_PLANT) --identification out/second_plant/identification --out out/second_plant/validation
 
 # every recording as a Rerun .rrd under out/rerun (the identified seat's simulation overlaid on the
 # shaker runs), opened in the viewer when there is a display; FILES="a.mcap b.mcap" picks recordings

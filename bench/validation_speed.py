@@ -1,6 +1,7 @@
 """Validation speed: ``make validate``'s work after identification, on the virtual rig's default
-recordings (seed 1): 54 shaker runs of 180 s, 40 parameter draws on Table 1's 9 runs, the
-damping tests, the outputs and figures. The baseline measured in the same run is the time to
+recordings (seed 1): the refinement on its 3 training runs, 54 shaker runs of 180 s against the
+component and the refined set, 40 parameter draws on Table 1's 9 runs, the damping tests, the
+outputs and figures. The baseline measured in the same run is the time to
 only read the same 56 recordings."""
 
 from __future__ import annotations

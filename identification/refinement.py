@@ -49,6 +49,11 @@ CANDIDATES: dict[str, tuple[float, float | None]] = {
 RELATIVE_STEP = {"d1", "k_ff", "A_ef"}  # steps given as a fraction of the value
 
 
+class NotRefinable(IdentificationError):
+    """The recordings hold nothing the refinement can fit (no training run, no coherent band):
+    not a user's mistake; the validation goes on with the component set and says why."""
+
+
 @dataclass(frozen=True)
 class Prior:
     """A candidate's starting value and its standard error, with where they come from."""
@@ -89,6 +94,18 @@ class Refinement:
     evaluations: int
     seconds: float = 0.0
     names: list[str] = field(default_factory=lambda: list(CANDIDATES))
+    asked: dict[str, tuple[float, float]] = field(default_factory=dict)  # candidate -> (Δ, σ) the residual asks
+
+    def disagreeing(self) -> list[str]:
+        """Component-stage values the shaker runs' remaining residual would move by more than
+        MOVE_LIMIT of the combined σ (shaker and component): the two tests disagree."""
+        out = []
+        for n, (delta, sigma) in self.asked.items():
+            prior = self.priors[n]
+            if n not in self.chosen and prior.source != "assumption" and abs(delta) > MOVE_LIMIT * math.hypot(
+                    sigma, prior.sigma):
+                out.append(n)
+        return out
 
     def moved(self, name: str) -> float:
         """How far ``name`` moved, in its prior standard errors."""
@@ -221,15 +238,17 @@ def _inverse(fisher: np.ndarray, unit: np.ndarray) -> np.ndarray:
 
 
 def identifiability(p: seat.SeatParameters, runs: list[Run], priors: dict[str, Prior],
-                    scale: tuple[float, float]) -> tuple[list[str], dict[str, float], np.ndarray, dict[str, str]]:
+                    scale: tuple[float, float]
+                    ) -> tuple[list[str], dict[str, float], np.ndarray, dict[str, str], np.ndarray]:
     """Which candidates the training runs determine: (chosen, σ from the shaker runs alone,
-    their correlation matrix, why each was chosen or not). A candidate enters, most informative
-    first, when the shaker runs alone know it to DETERMINED of its prior σ and it is correlated
-    with no chosen one beyond CORRELATION_MAX."""
+    their correlation matrix, why each was chosen or not, the unscaled sensitivities d(log
+    ratio)/dθ). A candidate enters, most informative first, when the shaker runs alone know it to
+    DETERMINED of its prior σ and it is correlated with no chosen one beyond CORRELATION_MAX."""
     names = [n for n in CANDIDATES if n in priors]
     a, z = _log_ratios(p, runs)
     base = np.concatenate([a / scale[0], z / scale[1]])
     J = _jacobian(p, runs, names, scale, base)
+    rows = np.concatenate([np.full(a.size, scale[0]), np.full(z.size, scale[1])])
     fisher = J.T @ J
     cov = _inverse(fisher, np.array([priors[n].sigma for n in names]))
     sigma = {n: float(math.sqrt(max(cov[k, k], 0.0))) for k, n in enumerate(names)}
@@ -252,7 +271,22 @@ def identifiability(p: seat.SeatParameters, runs: list[Run], priors: dict[str, P
         else:
             chosen.append(n)
             why[n] = f"chosen: the shaker runs give ±{s:.3g} against the {priors[n].source}'s ±{priors[n].sigma:.3g}"
-    return chosen, sigma, corr, why
+    return chosen, sigma, corr, why, J * rows[:, None]
+
+
+def disagreements(sensitivity: np.ndarray, names: list[str], residual: tuple[np.ndarray, np.ndarray],
+                  scale: tuple[float, float]) -> dict[str, tuple[float, float]]:
+    """For each candidate, the move the shaker runs' remaining residual asks of it alone, with its
+    σ: (Δ, σ) from one Gauss-Newton step in that candidate, -(JᵀWr)/(JᵀWJ), W the residual
+    scale's. A move the component test excludes is a structure error the refinement cannot fit."""
+    r = np.concatenate(residual)
+    w = np.concatenate([np.full(residual[0].size, scale[0] ** -2), np.full(residual[1].size, scale[1] ** -2)])
+    out = {}
+    for k, n in enumerate(names):
+        j = sensitivity[:, k]
+        info = float(np.sum(j * w * j))
+        out[n] = (-float(np.sum(j * w * r)) / info, info**-0.5) if info > 0 else (0.0, math.inf)
+    return out
 
 
 def refine(parameters: Path, training: list[Path], start: seat.SeatParameters | None = None) -> Refinement:
@@ -262,19 +296,19 @@ def refine(parameters: Path, training: list[Path], start: seat.SeatParameters | 
 
     t0 = time.perf_counter()
     if not training:
-        raise IdentificationError(STAGE, "no training run: the refinement needs run "
+        raise NotRefinable(STAGE, "no training run: the refinement needs run "
                                   f"{TRAINING_RUN} of each excitation at the reference condition")
     p = start or seat.load(parameters)
     runs = thread_map(read_run, training)
     if not any(r.used.any() for r in runs):
-        raise IdentificationError(STAGE, f"no band of {BAND_LOW:g}-{BAND_HIGH:g} Hz has coherence ≥ "
+        raise NotRefinable(STAGE, f"no band of {BAND_LOW:g}-{BAND_HIGH:g} Hz has coherence ≥ "
                                   f"{COHERENCE_MIN} in the training runs ({', '.join(r.path.name for r in runs)})")
     priors = priors_from(parameters, p)
     a0, z0 = _log_ratios(p, runs)
     start_rms = (_rms(a0), _rms(z0))
     scale = tuple(max(s, 1e-4) for s in start_rms)
     evaluations = 1
-    chosen, shaker_sigma, corr, why = identifiability(p, runs, priors, scale)
+    chosen, shaker_sigma, corr, why, sensitivity = identifiability(p, runs, priors, scale)
     evaluations += len(priors)
     current, stderr, fitted_rms = p, {}, start_rms
     for _ in range(3):  # the residual scale re-estimated at the fit, until it settles
@@ -284,15 +318,31 @@ def refine(parameters: Path, training: list[Path], start: seat.SeatParameters | 
         a, z = _log_ratios(current, runs)
         fitted_rms = (_rms(a), _rms(z))
         new = tuple(max(s, 1e-4) for s in fitted_rms)
-        stderr = {n: float(result.params[n].stderr) if result.params[n].stderr is not None else math.nan
-                  for n in chosen}
+        stderr = _stderr(current, runs, chosen, priors, new)
+        evaluations += len(chosen)
         settled = all(abs(math.log(n / o)) < 0.2 for n, o in zip(new, scale, strict=True))
         scale = new
         if settled or not chosen:
             break
+    names = [n for n in CANDIDATES if n in priors]
+    asked = disagreements(sensitivity, names, _log_ratios(current, runs), scale)
     return Refinement(p, current.replace(name=f"{p.name} refined"), list(training), priors, chosen, why, shaker_sigma,
-                      corr, stderr, fitted_rms, start_rms, int(sum(r.used.sum() for r in runs)), evaluations,
-                      time.perf_counter() - t0, [n for n in CANDIDATES if n in priors])
+                      corr, stderr, fitted_rms, start_rms, int(sum(r.used.sum() for r in runs)), evaluations + 1,
+                      time.perf_counter() - t0, names, asked)
+
+
+def _stderr(p: seat.SeatParameters, runs: list[Run], chosen: list[str], priors: dict[str, Prior],
+            scale: tuple[float, float]) -> dict[str, float]:
+    """Standard errors of the chosen values at ``p``: the Gauss-Newton covariance (JᵀJ)⁻¹ of the
+    scaled residuals and the priors, from a Jacobian of its own (it holds at a bound, e.g. m_sh
+    at 0, where the fit's own estimate is undefined)."""
+    if not chosen:
+        return {}
+    a, z = _log_ratios(p, runs)
+    J = _jacobian(p, runs, chosen, scale, np.concatenate([a / scale[0], z / scale[1]]))
+    fisher = J.T @ J + np.diag([0.0 if priors[n].source == "assumption" else priors[n].sigma ** -2 for n in chosen])
+    cov = _inverse(fisher, np.array([priors[n].sigma for n in chosen]))
+    return {n: float(math.sqrt(max(cov[k, k], 0.0))) for k, n in enumerate(chosen)}
 
 
 def _fit(p: seat.SeatParameters, runs: list[Run], chosen: list[str], priors: dict[str, Prior],

@@ -27,7 +27,7 @@ import numpy as np
 import recordings
 import seat
 from identification.common import IdentificationError, Timer
-from identification.refinement import Refinement, refine, training_runs
+from identification.refinement import NotRefinable, Refinement, refine, training_runs
 from pipeline.validation_figures import figures
 from recordings import catalogue, manifest
 from recordings.campaign import PAPER, Campaign, from_conditions
@@ -157,15 +157,20 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     campaign = campaign or _campaign_of(component_runs)
     ref = campaign.reference
     training = training_runs(shaker, ref.seat, ref.load)
-    refinement, p, runs = None, component, component_runs
+    refinement, p, runs, unrefined = None, component, component_runs, []
     if refined:
         with Timer() as t:
             try:
                 refinement = refine(parameters, training, component)
+            except NotRefinable as exc:
+                why = str(exc).removeprefix("stage refinement: ")
+                unrefined = [vchecks.Check.not_applicable("refinement", f"{why}; the component-identified set is "
+                                                          "validated")]
             except IdentificationError as exc:
-                raise ValidationError("refinement", str(exc).removeprefix("refinement: ")) from None
-            p = refinement.refined
-            runs = thread_map(lambda r: resimulated(r, p), component_runs)
+                raise ValidationError("refinement", str(exc).removeprefix("stage refinement: ")) from None
+            if refinement is not None:
+                p = refinement.refined
+                runs = thread_map(lambda r: resimulated(r, p), component_runs)
         seconds["refinement"] = t.seconds
     conds = conditions(runs, ref)
     table = rows(conds, ref)
@@ -191,11 +196,11 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     split = set(training)
     with Timer() as t:
         errs = errors(conds, split)
-        component_errs = errors(conditions(component_runs, ref), split) if refined else errs
+        component_errs = errors(conditions(component_runs, ref), split) if refinement else errs
     seconds["held-out comparison"] = t.seconds
     model = "component-only" if refinement is None else "refined"
     found = (vchecks.table1_regression(appendix, ref) + vchecks.held_out(errs, model)
-             + (vchecks.refinement(refinement) if refinement else [])
+             + (vchecks.refinement(refinement) if refinement else unrefined)
              + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison))
     if not table:
         found.append(vchecks.Check.not_applicable("Table 1", f"no shaker runs of the {ref.seat} seat at "
@@ -263,8 +268,8 @@ def refinement_md(r: Refinement) -> list[str]:
            "with measured coherence ≥ 0.9; r.m.s. of those residuals at the component set "
            f"{r.start_rms[0]:.2%} (acceleration), {r.start_rms[1]:.2%} (deflection); at the refined set "
            f"{r.residual_rms[0]:.2%}, {r.residual_rms[1]:.2%}.", "",
-           "| candidate | start | prior σ | prior from | σ from the shaker runs alone | refined | σ | moved | "
-           "decision |", "|---|---|---|---|---|---|---|---|---|"]
+           "| candidate | start | prior σ | prior from | σ from the shaker runs alone (all jointly) | refined | σ | "
+           "moved | decision |", "|---|---|---|---|---|---|---|---|---|"]
     for n in r.names:
         pr = r.priors[n]
         refined = (f"{getattr(r.refined, n):.6g} | {r.stderr[n]:.3g} | {r.moved(n):+.1f} σ" if n in r.chosen
@@ -303,13 +308,46 @@ def held_out_md(v: Validation) -> list[str]:
                    f"{_pct(r.travel_error) if r else '–'} | {_pct(c.worst_ha)} | {_pct(r.worst_ha) if r else '–'} |")
     for name, errs in (("component-only", v.component_errors), ("refined", v.errors if both else [])):
         judged = np.array([e.seat_error for e in errs if e.held_out])
+        diff = np.array([e.seat_difference for e in errs if e.held_out])
         if judged.size:
+            res = vchecks.SEAT_RESOLUTION
             out += ["", f"{name}: mean SEAT error over {judged.size} held-out conditions {judged.mean():+.2%} "
-                    f"(limit ±{vchecks.mean_seat_limit(judged.size):.2%}); {int((judged > 0).sum())} above, "
-                    f"{int((judged < 0).sum())} below the measurement; travel errors "
+                    f"(limit ±{vchecks.mean_seat_limit(judged.size):.2%}); {int((diff >= res).sum())} above, "
+                    f"{int((diff <= -res).sum())} below the measurement, {int((abs(diff) < res).sum())} level with "
+                    f"it (|SEAT difference| < {res}); travel errors "
                     f"{min(e.travel_error for e in errs if e.held_out):+.2%} to "
                     f"{max(e.travel_error for e in errs if e.held_out):+.2%}."]
-    return [*out, ""]
+    return [*out, "", *verdict_md(v), ""]
+
+
+def verdict_md(v: Validation) -> list[str]:
+    """One paragraph: whether the validated model meets the held-out targets, and where it does
+    not, by how much and what the refinement's diagnostics point at."""
+    judged = [e for e in v.errors if e.held_out]
+    failed = [c for c in v.failed if "held out" in c.name or "held-out" in c.name or c.name.startswith("refinement")]
+    if not judged:
+        return ["**Verdict:** no held-out condition; the targets cannot be judged."]
+    if not failed:
+        return [f"**Verdict:** the {v.model} model meets every held-out target on {len(judged)} conditions."]
+    seat = np.array([e.seat_error for e in judged])
+    travel = max((e.travel_error for e in judged), key=abs)
+    ha = [e.worst_ha for e in judged if np.isfinite(e.worst_ha)]
+    worst_ha = max(ha, key=abs) if ha else float("nan")
+    out = [f"**Verdict: the {v.model} model cannot represent this plant within the held-out targets.** Over "
+           f"{len(judged)} held-out conditions the mean SEAT error is {seat.mean():+.2%} (limit "
+           f"±{vchecks.mean_seat_limit(len(judged)):.2%}), the largest travel error {travel:+.2%} (limit "
+           f"±{vchecks.TRAVEL_LIMIT:.0%}), the largest |Ha| error {_pct(worst_ha)} (limit ±{vchecks.HA_LIMIT:.0%}); "
+           f"{len(failed)} held-out or refinement checks failed."]
+    r = v.refinement
+    if r is not None and r.disagreeing():
+        asks = "; ".join(f"{n} {r.asked[n][0]:+.4g} ± {r.asked[n][1]:.3g} {UNITS[n]} "
+                         f"({r.asked[n][0] / r.priors[n].value:+.1%} of its {r.priors[n].source} value, known there "
+                         f"to ±{r.priors[n].sigma:.3g})" for n in r.disagreeing())
+        out += ["", f"What the shaker runs' remaining residual asks of values the component tests fixed: {asks}. "
+                "The component tests exclude those moves, so the refinement does not make them: the shaker runs "
+                "hold an effect the model's structure lacks (of the kind those parameters stand for), not a "
+                "better value of them."]
+    return out
 
 
 def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:

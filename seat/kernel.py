@@ -101,7 +101,7 @@ def _shaker_rates(y, a_s, P):
     """dy/dt on the shaker, in the order of STATE; ``a_s`` is the platform acceleration [m/s²] (eq. 2 in z).
 
     INERTIA_RATIO = M/(M + m_sh) adds the shear mechanism's inertia m_sh moving with z (1 in the
-    paper's model; docs/model.md, departure 10): (M + m_sh) z̈ = ΣF - c_plant ż - M g - M ẍ_s, with
+    paper's model; docs/model.md, departure 8): (M + m_sh) z̈ = ΣF - c_plant ż - M g - M ẍ_s, with
     C_PLANT a viscous force only a virtual plant has (0 in the model).
     """
     z, v, F, p_as, p_add, m_as, m_add = y

@@ -82,7 +82,7 @@ class SeatParameters:
                        "ISO 6358 standard conditions as Appendix A gives them")
     r_lam: float = _p("1", "pressure ratio above which the throttle flow is laminar (not in the paper)",
                       "model choice, not in the paper (docs/model.md, departure 6)")
-    # the mechanism's inertia (eq. 2 extended; docs/model.md, departure 10): 0 is the paper's model
+    # the mechanism's inertia (eq. 2 extended; docs/model.md, departure 8): 0 is the paper's model
     m_sh: float = field(default=0.0, metadata={
         "unit": "kg", "text": "effective inertia of the shear mechanism moving with z (not in the paper)",
         "source": "model: 0, the paper's eq. 2 has no mechanism inertia; set by the refinement on the shaker runs"})

@@ -39,10 +39,11 @@ def test_every_field_moves_the_output(name):
     load = None if name in layout.READ_THROUGH_DERIVED else LOAD
     base = _run(p, load)
     # b and r_lam must keep b < r_lam < 1: move r_lam towards b, the others by +1 % (-1 % where +1 %
-    # leaves the plausible range: g, at 9.81 of [9.7, 9.9])
+    # leaves the plausible range: g, at 9.81 of [9.7, 9.9]); a field whose default is 0 (m_sh) to 1 % of m_s
     value = getattr(p, name)
     try:
-        moved = p.replace(**{name: value - 0.01 * (value - p.b) if name == "r_lam" else value * 1.01})
+        moved = p.replace(**{name: value - 0.01 * (value - p.b) if name == "r_lam"
+                             else value * 1.01 if value else 0.01 * p.m_s})
     except seat.ParameterError:
         moved = p.replace(**{name: value * 0.99})
     assert np.max(np.abs(_run(moved, load) - base)) > 0, f"{name} does not reach the kernel"

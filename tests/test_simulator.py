@@ -266,3 +266,33 @@ def test_shear_inertia_lowers_the_frequency_as_an_added_mass():
     assert np.ptp(still["z"]) < 1e-12
     with pytest.raises(seat.InputError, match="shear_inertia"):
         seat.simulate(CONV, np.zeros(10), FS, shear_inertia=-1.0)
+
+
+def test_the_mechanism_inertia_is_the_rigs_shear_inertia():
+    """docs/model.md departure 8: the model's m_sh is the same term as the virtual rig's shear
+    inertia, (M + m_sh) z'' = ΣF - M g - M a_s; with it the seat's high-frequency acceleration is
+    the share m_sh/(M + m_sh) of the platform's that the inertia cannot follow."""
+    p, acc = seat.conventional(), em3_like(60.0, FS, seed=3)
+    model = seat.simulate(p.replace(m_sh=4.0), acc, FS, 100.0)
+    plant = seat.simulate(p, acc, FS, 100.0, shear_inertia=4.0)
+    assert np.array_equal(model["x_ddot"].to_numpy(), plant["x_ddot"].to_numpy())
+    without = seat.simulate(p, acc, FS, 100.0)
+    assert not np.allclose(model["z"].to_numpy(), without["z"].to_numpy())
+    # a 40 Hz sine, far above the 1-2 Hz suspension, damper and friction off: z'' = -M/(M + m_sh) a_s
+    # but for the air spring's k/ω² (about 0.15 kg here, 4 %), so x'' = a_s m_sh/(M + m_sh)
+    t = np.arange(0, 20.0, 1 / FS)
+    w = 2 * np.pi * 40.0
+    sine = 2.0 * np.sin(w * t) * np.clip(t / 2, 0, 1)
+    out = seat.simulate(p.replace(m_sh=4.0), sine, FS, 100.0, switch_off=("damper", "friction"))
+    late = t > 10
+    x = out["x_ddot"].to_numpy()[late]
+    amplitude = 2 * abs(np.mean(x * np.exp(-1j * w * t[late])))  # the 40 Hz component
+    assert amplitude / 2.0 == pytest.approx(4.0 / (100.0 + p.m_s + 4.0), rel=0.10)
+
+
+def test_the_second_plants_damping_acts_only_on_the_shaker_through_extra_damping():
+    p, acc = seat.conventional(), em3_like(60.0, FS, seed=3)
+    base, damped = (seat.simulate(p, acc, FS, 100.0, extra_damping=c)["z"].to_numpy() for c in (0.0, 300.0))
+    assert np.std(damped) < np.std(base)  # more damping, less travel at the EM3 resonance
+    with pytest.raises(seat.InputError, match="extra_damping"):
+        seat.simulate(p, acc, FS, 100.0, extra_damping=-1.0)

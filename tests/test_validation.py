@@ -14,7 +14,7 @@ import pytest
 
 import recordings
 import seat
-from pipeline.validate import OUTPUTS, run, write
+from pipeline.validate import OUTPUTS, REFINED, run, write
 from pipeline.validation_figures import figures
 from recordings import campaign, excitation
 from recordings.virtual_rig import RigConfig, Truth, plan, record_all, record_runs
@@ -79,13 +79,41 @@ def test_validate_succeeds_and_writes_every_output(validated):
                      "fig16_120kg.png"]
     for name in [*OUTPUTS, *(f"figures/{f}" for f in drawn)]:
         assert (val / name).stat().st_size > 0, name
-    assert f"{val}: {', '.join(OUTPUTS)}, figures/" in done.stdout
+    assert f"{val}: {', '.join(OUTPUTS)}, {REFINED}, figures/" in done.stdout
     with open(val / "table1.csv", newline="") as fh:
         table = list(csv.DictReader(fh))
     assert tuple(table[0]) == COLUMNS
     assert [r["excitation"] for r in table] == ["WNP", "EM3", "EM6"]
     report = (val / "report.md").read_text()
     assert "95 % interval" in report and "A(8)" in report and "Damping test" in report
+    assert "## Refinement on the shaker runs' training split" in report and "## Held out" in report
+
+
+def test_the_refined_set_is_a_parameter_file_and_recovers_the_rigs_inertia(validated):
+    """Issue 14 item 7 on the identified (not the true) component set: the virtual rig's plant
+    moves 4 kg of shear mechanism with z, (M + m_sh) z'' = ΣF - M g - M a_s."""
+    root, _ = validated
+    refined = seat.load(root / "val" / REFINED)
+    assert refined.m_sh == pytest.approx(RigConfig().shear_inertia, rel=0.20)
+    component = seat.load(root / "ident" / "parameters.toml")
+    assert component.m_sh == 0.0
+    done = cli("params", "check", str(root / "val" / REFINED))
+    assert done.returncode == 0, done.stderr
+    checks_txt = (root / "val" / "checks.txt").read_text()
+    assert "pass   refined model, mean SEAT error over 15 held-out conditions" in checks_txt
+    assert "report refinement, m_sh (no stage identifies it): 0 (assumption" in checks_txt
+
+
+def test_no_refine_validates_the_component_set_and_its_offset_fails(validated, tmp_path):
+    """The component-only model's SEAT is above the measurement in every held-out condition (the
+    4 kg the model omits): the held-out mean and sign checks must fail it."""
+    root, _ = validated
+    done = cli("validate", "--recordings", str(root / "rec"), "--identification", str(root / "ident"),
+               "--out", str(tmp_path / "val"), "--samples", "0", "--no-figures", "--no-refine")
+    assert done.returncode == 1
+    assert "FAIL   component-only model, mean SEAT error over 15 held-out conditions" in done.stderr
+    assert "FAIL   component-only model, sign balance of the held-out SEAT errors: 15 above" in done.stderr
+    assert not (tmp_path / "val" / REFINED).exists()
 
 
 def test_table1_matches_the_golden_file(validated):
@@ -123,15 +151,16 @@ def test_a_failed_check_exits_1_and_names_it(validated, tmp_path):
     root, _ = validated
     rec = tmp_path / "rec"
     rec.mkdir()
-    for k in (1, 2, 3):
-        name = f"shaker_conventional_100kg_EM6_run{k}.mcap"
-        shutil.copy(root / "rec" / name, rec / name)
+    for load in (100, 50):
+        for k in (1, 2, 3):
+            name = f"shaker_conventional_{load}kg_EM6_run{k}.mcap"
+            shutil.copy(root / "rec" / name, rec / name)
     p = seat.load(root / "ident" / "parameters.toml")
     seat.save(p.replace(d1=3 * p.d1, d3=3 * p.d3), tmp_path / "stiff_damper.toml")
     done = cli("validate", "--recordings", str(rec), "--parameters", str(tmp_path / "stiff_damper.toml"),
-               "--out", str(tmp_path / "val"), "--samples", "0", "--no-figures")
+               "--out", str(tmp_path / "val"), "--samples", "0", "--no-figures", "--no-refine")
     assert done.returncode == 1
-    assert "FAIL   identified model, SEAT, conventional 100 kg EM6" in done.stderr
+    assert "FAIL   component-only model, travel, conventional 50 kg EM6 (held out)" in done.stderr
     assert (tmp_path / "val" / "table1.csv").exists()
 
 

@@ -103,6 +103,8 @@ SIGN_SOURCE = "issue 14's target; of 15 errors a fair coin puts 11 or more on on
 # so a difference under half a unit of the third (0.0005) rounds to none (added after the first
 # results; docs/validation.md says why)
 SEAT_RESOLUTION = 0.0005
+# a sign test needs errors enough that all of one sign is unlikely by chance: 2·0.5^n < 5 % from 6
+SIGN_TEST_MIN = 6
 
 
 def mean_seat_limit(n: int) -> float:
@@ -145,6 +147,12 @@ def held_out(errs: list[Errors], model: str) -> list[Check]:
     above, below = int((diff >= SEAT_RESOLUTION).sum()), int((diff <= -SEAT_RESOLUTION).sum())
     level = len(judged) - above - below
     share = max(above, below) / len(judged)
+    if len(judged) < SIGN_TEST_MIN:
+        out.append(Check.not_applicable(f"{model} model, sign balance of the held-out SEAT errors",
+                                        f"{len(judged)} held-out condition(s) ({above} above, {below} below); a "
+                                        f"sign test needs at least {SIGN_TEST_MIN}: with fewer, all of one sign "
+                                        "happens by chance with probability 6 % or more"))
+        return out
     out.append(Check(f"{model} model, sign balance of the held-out SEAT errors", share <= SIGN_SHARE,
                      f"{above} above, {below} below the measurement, {level} level with it (|SEAT difference| < "
                      f"{SEAT_RESOLUTION}, the paper's 3 decimals); {share:.0%} of one sign (limit {SIGN_SHARE:.0%}: "
@@ -168,6 +176,16 @@ def refinement(r: Refinement) -> list[Check]:
                              abs(r.moved(n)) <= MOVE_LIMIT,
                              detail + f" (limit ±{MOVE_LIMIT:g} σ: issue 14; beyond it the component test and "
                              "the shaker disagree, a model structure error)"))
+    for n in r.names:
+        if n in r.chosen or r.priors[n].source == "assumption":
+            continue
+        delta, sigma = r.asked[n]
+        prior = r.priors[n]
+        limit = MOVE_LIMIT * math.hypot(sigma, prior.sigma)
+        out.append(Check(f"refinement, {n}: the shaker runs agree with its component test", abs(delta) <= limit,
+                         f"the residual left asks {delta:+.4g} ± {sigma:.3g} {UNITS[n]} of {prior.value:.6g} "
+                         f"({prior.source} ±{prior.sigma:.3g}; limit ±{limit:.3g}, {MOVE_LIMIT:g} σ combined: beyond "
+                         "it the model's structure, not the value, is wrong)"))
     left = [n for n in r.names if n not in r.chosen]
     if left:
         out.append(Check("refinement, left at the component values", None,

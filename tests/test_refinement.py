@@ -1,0 +1,131 @@
+"""The refinement on the shaker runs' training split (identification/refinement.py).
+
+Plants unlike the model's defaults: one equal to the model (sensor noise only), one with the
+virtual rig's 4 kg shear inertia and its whole sensor chain. The component set is the plant's
+own truth, each identified value given a 1 % standard error (a fixture's choice: the virtual
+rig's identification reaches 0.004-0.14 %, which would pin them harder still). Shaker runs of
+60 s (the campaign's are 180 s) keep the file quick; the refinement's bands need 16 s segments.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import recordings
+import seat
+from identification import refinement
+from recordings.virtual_rig import RigConfig, Truth, plan, record
+from seat.parameters import dumps
+
+SECONDS = 60.0
+PRIOR = 0.01  # relative standard error given to the component values (see the docstring)
+TRAINING = [("EM3", 1), ("EM6", 1), ("WNP", 1)]
+HELD_OUT = [("EM3", 2)]
+
+
+def _record(folder: Path, config: RigConfig, which: list[tuple[str, int]]) -> list[Path]:
+    folder.mkdir(parents=True, exist_ok=True)
+    truth = Truth.from_modified(seat.modified())
+    out = []
+    for run in plan(replace(config, shaker_duration=SECONDS)):
+        if (run.kind, run.seat, run.load) == ("shaker", "conventional", 100.0) and (run.excitation, run.run) in which:
+            meta, data = record(run, truth, config)
+            out.append(recordings.write(folder / f"{run.name}.mcap", meta, data))
+    return sorted(out)
+
+
+def _component_file(path: Path, p: seat.SeatParameters) -> Path:
+    """``p`` as a component identification would write it: values and [identified] standard errors."""
+    lines = [dumps(p), "[identified]"]
+    lines += [f'{n} = {{ value = {getattr(p, n)!r}, stderr = {PRIOR * getattr(p, n)!r}, stage = "fixture" }}'
+              for n in ("A_ef", "d1", "k_ff")]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def model_equal(tmp_path_factory):
+    root = tmp_path_factory.mktemp("model_equal")
+    paths = _record(root / "rec", RigConfig.noise_only(), TRAINING + HELD_OUT)
+    return root, paths, _component_file(root / "component.toml", seat.conventional())
+
+
+@pytest.fixture(scope="module")
+def shear_inertia(tmp_path_factory):
+    root = tmp_path_factory.mktemp("shear_inertia")
+    paths = _record(root / "rec", RigConfig(), TRAINING)
+    return root, paths, _component_file(root / "component.toml", seat.conventional())
+
+
+def test_the_training_split_is_run_1_of_each_excitation_at_the_reference(model_equal):
+    _, paths, _ = model_equal
+    chosen = refinement.training_runs(paths, "conventional", 100.0)
+    assert [p.name for p in chosen] == [f"shaker_conventional_100kg_{e}_run1.mcap" for e, _ in TRAINING]
+    assert refinement.training_runs(paths, "conventional", 50.0) == []
+
+
+def test_on_a_plant_equal_to_the_model_the_parameters_stay_within_their_standard_errors(model_equal):
+    _, paths, component = model_equal
+    r = refinement.refine(component, refinement.training_runs(paths, "conventional", 100.0))
+    assert "m_sh" in r.chosen, r.why
+    for n in r.chosen:  # within the standard error each value brought: its component stage's or assumption's
+        start, value = r.priors[n].value, getattr(r.refined, n)
+        assert abs(value - start) <= r.priors[n].sigma, f"{n}: {start} -> {value} ± {r.priors[n].sigma}"
+    # the inertia this plant does not have: within the refinement's own standard error of 0
+    assert r.refined.m_sh <= r.stderr["m_sh"], (r.refined.m_sh, r.stderr["m_sh"])
+    assert not r.flagged()
+
+
+def test_on_the_shear_inertia_plant_it_recovers_the_inertia_within_20_percent(shear_inertia):
+    _, paths, component = shear_inertia
+    r = refinement.refine(component, paths)
+    truth = RigConfig().shear_inertia  # 4 kg moving with z: (M + m_sh) z'' = ΣF - M g - M a_s
+    assert r.refined.m_sh == pytest.approx(truth, rel=0.20), r.why
+    # the effective inertia at the seat, load + m_s + m_sh, against the plant's 100 + 7 + 4 kg
+    assert 100 + r.refined.m_s + r.refined.m_sh == pytest.approx(100 + 7.0 + truth, rel=0.20)
+    assert r.residual_rms[0] < r.start_rms[0] / 5  # the spectral error it was fitted to has gone
+
+
+def test_a_changed_held_out_run_changes_no_refined_parameter(model_equal, tmp_path):
+    _, paths, component = model_equal
+    training = refinement.training_runs(paths, "conventional", 100.0)
+    before = refinement.refine(component, training)
+    held = [p for p in paths if p not in training]
+    assert held
+    for path in held:  # every held-out run's seat acceleration 20 % larger
+        rec = recordings.read(path)
+        rec.data["a_seat"] *= 1.2
+        recordings.write(path, rec.meta, rec.data, overwrite=True)
+    after = refinement.refine(component, refinement.training_runs(paths, "conventional", 100.0))
+    assert after.refined == before.refined
+    # and the same change to a training run does move them: the test can fail
+    changed = tmp_path / training[0].name
+    rec = recordings.read(training[0])
+    rec.data["a_seat"] *= 1.2
+    recordings.write(changed, rec.meta, rec.data)
+    moved = refinement.refine(component, [changed, *training[1:]])
+    assert moved.refined != before.refined
+
+
+def test_identifiability_keeps_what_the_component_tests_know_better(shear_inertia):
+    _, paths, component = shear_inertia
+    r = refinement.refine(component, paths)
+    names = r.names
+    assert r.correlation.shape == (len(names), len(names))
+    assert np.allclose(np.diag(r.correlation), 1.0)
+    for n in names:
+        if n not in r.chosen:
+            assert r.why[n].startswith(("not determined", "correlated")), r.why[n]
+
+
+def test_a_training_run_without_its_channels_is_one_line(model_equal, tmp_path):
+    _, paths, component = model_equal
+    rec = recordings.read(paths[0])
+    bad = recordings.write(tmp_path / "bad.mcap", rec.meta, rec.data.drop(columns=["z"]))
+    message = r"refinement: .*bad\.mcap: channel 'z' required by a shaker test is missing"
+    with pytest.raises(refinement.IdentificationError, match=message):
+        refinement.refine(component, [bad])
