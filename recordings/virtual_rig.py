@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import tomllib
 import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field, replace
@@ -28,7 +29,7 @@ from recordings.folders import NEEDS, claimed, staged
 from recordings.format import FORMAT_VERSION, RecordingError, TestMeta
 from recordings.io import write
 from seat.forces import damper_force, throttle_mass_flow
-from seat.parameters import dumps
+from seat.parameters import dumps, model_defaults
 
 
 @dataclass(frozen=True)
@@ -402,6 +403,20 @@ def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:
             "truth.toml": dumps(truth.of(run.seat)).encode()}
 
 
+def _same_truth(had: object, wanted: str) -> bool:
+    """Whether a manifest's truth (TOML text) is the wanted one: the same values, a parameter
+    added since (m_sh) counted at its model default."""
+    if not isinstance(had, str):
+        return False
+    try:
+        a, b = tomllib.loads(had), tomllib.loads(wanted)
+    except tomllib.TOMLDecodeError:
+        return False
+    defaults = model_defaults()
+    values = [{**defaults, **t.get("parameters", {})} for t in (a, b)]
+    return a.get("seat") == b.get("seat") and values[0] == values[1]
+
+
 def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfig | None = None, *,
                overwrite: bool = False, progress: bool = True) -> Iterator[tuple[Run, Path]]:
     """Write every run of :func:`plan` to ``out_dir``; yields each run and the file it will be
@@ -421,7 +436,7 @@ def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfi
                                     "files": sorted(f"{r.name}.mcap" for r in runs)}))
     have = manifest.read(out) if out.is_dir() else None
     if have is not None and not overwrite:
-        same = {k: have.get(k) for k in ("config", "truth")} == {k: wanted[k] for k in ("config", "truth")}
+        same = have.get("config") == wanted["config"] and _same_truth(have.get("truth"), wanted["truth"])
         if same and not manifest.problems(out) and set(have["sha256"]) == set(wanted["files"]):
             return
         older = (have.get("config") or {}).get("format_version")
