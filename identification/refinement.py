@@ -4,7 +4,8 @@ The component stages identify each force law on its own test; the shaker runs th
 assembled model still misses (on the virtual rig, the shear mechanism's inertia, which eq. 2
 omits). This stage starts from the component-identified set and fits at most the parameters
 the training runs determine (:func:`identifiability`), each held to its component value by its
-standard error, so that it moves only as far as the shaker data demand.
+standard error (a value no stage identifies, by its assumption's σ), so that it moves only as far
+as the shaker data demand.
 
 Residuals are spectral (docs/validation.md, "The refinement"): for each training run, in each
 1/3-octave band of 0.5-10 Hz whose measured coherence with the platform is >= 0.9, the log ratio
@@ -29,7 +30,7 @@ import numpy as np
 import recordings
 import seat
 from identification.common import IdentificationError
-from recordings.spectra import spectra
+from recordings.spectra import SEGMENT_S, segment_length, spectra
 from seat import admissible
 from seat.parallel import thread_map
 
@@ -37,6 +38,9 @@ STAGE = "refinement"
 TRAINING_RUN = 1  # the run of each excitation at the reference condition the refinement fits
 BAND_LOW, BAND_HIGH = 0.5, 10.0  # Hz, the comparison band (issue 14; the Wk band's body)
 COHERENCE_MIN = 0.9  # a band enters when the measured coherence averaged over it reaches this
+# a coherence from few Welch segments means nothing (from one it is 1 for any two signals): a run
+# needs this many 16 s segments at 50 % overlap (72 s) to be fitted
+MIN_SEGMENTS = 8
 MOVE_LIMIT = 3.0  # component standard errors a refined value may move before it is flagged
 DETERMINED = 1.0 / 3.0  # a candidate enters when the shaker runs know it to this fraction of its prior σ
 CORRELATION_MAX = 0.95  # and no chosen candidate is more correlated with it than this
@@ -112,15 +116,22 @@ class Refinement:
         return (getattr(self.refined, name) - self.priors[name].value) / self.priors[name].sigma
 
     def flagged(self) -> list[str]:
-        """Chosen component-stage values moved by more than MOVE_LIMIT of their standard errors:
-        the component test and the shaker disagree (a model structure error, not a better value)."""
-        return [n for n in self.chosen if self.priors[n].source != "assumption" and abs(self.moved(n)) > MOVE_LIMIT]
+        """Chosen values moved by more than MOVE_LIMIT of their prior standard errors: the
+        component test (or the assumption) and the shaker disagree (a model structure error, not
+        a better value)."""
+        return [n for n in self.chosen if abs(self.moved(n)) > MOVE_LIMIT]
 
 
 def bands() -> np.ndarray:
     """(n, 2) edges [Hz] of the 1/3-octave bands (IEC 61260, base 10) centred from 0.5 to 10 Hz."""
     centres = 10.0 ** (np.arange(-3, 11) / 10.0)
     return np.column_stack([centres * 10 ** -0.05, centres * 10 ** 0.05])
+
+
+def segments(n: int, fs: float) -> int:
+    """Welch segments (50 % overlap) in a record of ``n`` samples at ``fs`` [Hz]."""
+    length = segment_length(fs, n)
+    return 1 + (n - length) // (length - length // 2)
 
 
 def band_mean(f: np.ndarray, x: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -167,6 +178,9 @@ def read_run(path: Path) -> Run:
         raise IdentificationError(STAGE, f"{path}: shaker recording lacks channel(s) {', '.join(missing)}")
     fs, edges = rec.meta.sample_rate, bands()
     a_p, a_s, z = (rec.data[c].to_numpy() for c in ("a_platform", "a_seat", "z"))
+    if segments(a_p.size, fs) < MIN_SEGMENTS:
+        raise NotRefinable(STAGE, f"{path}: {a_p.size / fs:.0f} s give {segments(a_p.size, fs)} Welch segment(s); "
+                           f"a coherence needs at least {MIN_SEGMENTS} ({(MIN_SEGMENTS + 1) * SEGMENT_S / 2:.0f} s)")
     used = (band_coherence(a_p, a_s, fs, edges) >= COHERENCE_MIN) & (band_coherence(a_p, z, fs, edges) >= COHERENCE_MIN)
     return Run(path, rec.meta, a_p - np.mean(a_p), band_rms(a_s, fs, edges), band_rms(z, fs, edges), used)
 
@@ -180,7 +194,10 @@ def _log_ratios(p: seat.SeatParameters, runs: list[Run]) -> tuple[np.ndarray, np
     edges = bands()
 
     def one(r: Run) -> tuple[np.ndarray, np.ndarray]:
-        sim = seat.simulate(_seat_for(p, r.meta), r.a_platform, r.meta.sample_rate, r.meta.load_mass)
+        try:
+            sim = seat.simulate(_seat_for(p, r.meta), r.a_platform, r.meta.sample_rate, r.meta.load_mass)
+        except (seat.InputError, seat.ParameterError) as exc:
+            raise IdentificationError(STAGE, f"{r.path}: {exc}") from None
         t = spectra(r.meta.sample_rate, sim["x_ddot"].to_numpy(), sim["z"].to_numpy())
         a, z = (np.sqrt(band_mean(t.f, t.density(k), edges))[r.used] for k in (0, 1))
         return np.log(a / r.seat_bands[r.used]), np.log(z / r.z_bands[r.used])
@@ -230,25 +247,22 @@ def _inverse(fisher: np.ndarray, unit: np.ndarray) -> np.ndarray:
     """The covariance of an information matrix, inverted in units of ``unit`` (the priors' σ) so
     that candidates of very different magnitudes do not make it singular in floating point."""
     scaled = fisher * np.outer(unit, unit)
-    try:
-        inv = np.linalg.inv(scaled)
-    except np.linalg.LinAlgError:
-        inv = np.linalg.pinv(scaled)
-    return inv * np.outer(unit, unit)
+    if not np.all(np.isfinite(scaled)) or np.linalg.cond(scaled) > 1e12:
+        return np.full_like(scaled, np.inf)  # a direction the runs do not see: nothing is determined
+    return np.linalg.inv(scaled) * np.outer(unit, unit)
 
 
 def identifiability(p: seat.SeatParameters, runs: list[Run], priors: dict[str, Prior],
                     scale: tuple[float, float]
-                    ) -> tuple[list[str], dict[str, float], np.ndarray, dict[str, str], np.ndarray]:
+                    ) -> tuple[list[str], dict[str, float], np.ndarray, dict[str, str]]:
     """Which candidates the training runs determine: (chosen, σ from the shaker runs alone,
-    their correlation matrix, why each was chosen or not, the unscaled sensitivities d(log
-    ratio)/dθ). A candidate enters, most informative first, when the shaker runs alone know it to
-    DETERMINED of its prior σ and it is correlated with no chosen one beyond CORRELATION_MAX."""
+    their correlation matrix, why each was chosen or not). A candidate enters, most informative
+    first, when the shaker runs alone know it to DETERMINED of its prior σ and it is correlated
+    with no chosen one beyond CORRELATION_MAX (within the set it would join)."""
     names = [n for n in CANDIDATES if n in priors]
     a, z = _log_ratios(p, runs)
     base = np.concatenate([a / scale[0], z / scale[1]])
     J = _jacobian(p, runs, names, scale, base)
-    rows = np.concatenate([np.full(a.size, scale[0]), np.full(z.size, scale[1])])
     fisher = J.T @ J
     cov = _inverse(fisher, np.array([priors[n].sigma for n in names]))
     sigma = {n: float(math.sqrt(max(cov[k, k], 0.0))) for k, n in enumerate(names)}
@@ -262,7 +276,10 @@ def identifiability(p: seat.SeatParameters, runs: list[Run], priors: dict[str, P
         trial = [names.index(c) for c in chosen] + [k]
         sub = _inverse(fisher[np.ix_(trial, trial)], np.array([priors[names[j]].sigma for j in trial]))
         s = math.sqrt(max(sub[-1, -1], 0.0))
-        worst = max((abs(corr[k, names.index(c)]), c) for c in chosen) if chosen else (0.0, "")
+        sd = np.sqrt(np.clip(np.diag(sub), 1e-300, None))
+        with np.errstate(invalid="ignore"):
+            within = np.abs(sub[-1, :-1] / (sd[-1] * sd[:-1]))  # correlation with the chosen, in the trial set
+        worst = max(zip(within.tolist(), chosen, strict=True)) if chosen else (0.0, "")
         if s > DETERMINED * priors[n].sigma:
             why[n] = (f"not determined: the shaker runs give ±{s:.3g}, the {priors[n].source} ±{priors[n].sigma:.3g} "
                       f"(needs ≤ {DETERMINED:.2g} of it)")
@@ -271,21 +288,30 @@ def identifiability(p: seat.SeatParameters, runs: list[Run], priors: dict[str, P
         else:
             chosen.append(n)
             why[n] = f"chosen: the shaker runs give ±{s:.3g} against the {priors[n].source}'s ±{priors[n].sigma:.3g}"
-    return chosen, sigma, corr, why, J * rows[:, None]
+    return chosen, sigma, corr, why
 
 
 def disagreements(sensitivity: np.ndarray, names: list[str], residual: tuple[np.ndarray, np.ndarray],
-                  scale: tuple[float, float]) -> dict[str, tuple[float, float]]:
-    """For each candidate, the move the shaker runs' remaining residual asks of it alone, with its
-    σ: (Δ, σ) from one Gauss-Newton step in that candidate, -(JᵀWr)/(JᵀWJ), W the residual
-    scale's. A move the component test excludes is a structure error the refinement cannot fit."""
+                  scale: tuple[float, float], priors: dict[str, Prior], p: seat.SeatParameters
+                  ) -> dict[str, tuple[float, float]]:
+    """For each candidate i, the move the residual left at ``p`` asks of it from the shaker runs,
+    with every other candidate free to move within its prior: (Δ_i, σ_i) from one Gauss-Newton
+    step of the whole set with i's own prior left out, (JᵀWJ + P_i)⁻¹ (JᵀWr + P_i d), W the
+    residual scale's, P_i the other priors' precisions, d the offsets from them. A move the
+    component test excludes is a structure error the refinement cannot fit."""
     r = np.concatenate(residual)
     w = np.concatenate([np.full(residual[0].size, scale[0] ** -2), np.full(residual[1].size, scale[1] ** -2)])
+    fisher = sensitivity.T @ (w[:, None] * sensitivity)
+    gradient = sensitivity.T @ (w * r)
+    sigma0 = np.array([priors[n].sigma for n in names])
+    offset = np.array([getattr(p, n) - priors[n].value for n in names])
     out = {}
     for k, n in enumerate(names):
-        j = sensitivity[:, k]
-        info = float(np.sum(j * w * j))
-        out[n] = (-float(np.sum(j * w * r)) / info, info**-0.5) if info > 0 else (0.0, math.inf)
+        precision = sigma0**-2.0
+        precision[k] = 0.0
+        cov = _inverse(fisher + np.diag(precision), sigma0)
+        step = -cov @ (gradient + precision * offset)
+        out[n] = (float(step[k]), float(math.sqrt(cov[k, k])) if np.isfinite(cov[k, k]) else math.inf)
     return out
 
 
@@ -308,7 +334,7 @@ def refine(parameters: Path, training: list[Path], start: seat.SeatParameters | 
     start_rms = (_rms(a0), _rms(z0))
     scale = tuple(max(s, 1e-4) for s in start_rms)
     evaluations = 1
-    chosen, shaker_sigma, corr, why, sensitivity = identifiability(p, runs, priors, scale)
+    chosen, shaker_sigma, corr, why = identifiability(p, runs, priors, scale)
     evaluations += len(priors)
     current, stderr, fitted_rms = p, {}, start_rms
     for _ in range(3):  # the residual scale re-estimated at the fit, until it settles
@@ -325,7 +351,11 @@ def refine(parameters: Path, training: list[Path], start: seat.SeatParameters | 
         if settled or not chosen:
             break
     names = [n for n in CANDIDATES if n in priors]
-    asked = disagreements(sensitivity, names, _log_ratios(current, runs), scale)
+    a, z = _log_ratios(current, runs)
+    rows = np.concatenate([np.full(a.size, scale[0]), np.full(z.size, scale[1])])
+    at_fit = _jacobian(current, runs, names, scale, np.concatenate([a / scale[0], z / scale[1]])) * rows[:, None]
+    asked = disagreements(at_fit, names, (a, z), scale, priors, current)
+    evaluations += len(names)
     return Refinement(p, current.replace(name=f"{p.name} refined"), list(training), priors, chosen, why, shaker_sigma,
                       corr, stderr, fitted_rms, start_rms, int(sum(r.used.sum() for r in runs)), evaluations + 1,
                       time.perf_counter() - t0, names, asked)
@@ -340,7 +370,7 @@ def _stderr(p: seat.SeatParameters, runs: list[Run], chosen: list[str], priors: 
         return {}
     a, z = _log_ratios(p, runs)
     J = _jacobian(p, runs, chosen, scale, np.concatenate([a / scale[0], z / scale[1]]))
-    fisher = J.T @ J + np.diag([0.0 if priors[n].source == "assumption" else priors[n].sigma ** -2 for n in chosen])
+    fisher = J.T @ J + np.diag([priors[n].sigma ** -2 for n in chosen])
     cov = _inverse(fisher, np.array([priors[n].sigma for n in chosen]))
     return {n: float(math.sqrt(max(cov[k, k], 0.0))) for k, n in enumerate(chosen)}
 
@@ -354,8 +384,7 @@ def _fit(p: seat.SeatParameters, runs: list[Run], chosen: list[str], priors: dic
     def residual(values: lmfit.Parameters) -> np.ndarray:
         trial = p.replace(**{n: values[n].value for n in chosen}) if chosen else p
         a, z = _log_ratios(trial, runs)
-        prior = [(values[n].value - priors[n].value) / priors[n].sigma for n in chosen
-                 if priors[n].source != "assumption"]
+        prior = [(values[n].value - priors[n].value) / priors[n].sigma for n in chosen]
         return np.concatenate([a / scale[0], z / scale[1], prior])
 
     if not chosen:

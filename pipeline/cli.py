@@ -7,6 +7,7 @@ wrong, and exit status 2; never a traceback.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -116,7 +117,7 @@ def _cmd_recordings(args: argparse.Namespace) -> int:
     if args.no_shear_inertia:
         config = replace(config, shear_inertia=0.0)
     if args.extra_damping is not None:
-        if not args.extra_damping >= 0:
+        if not (math.isfinite(args.extra_damping) and args.extra_damping >= 0):
             print(f"error: --extra-damping {args.extra_damping!r}: must be >= 0 N s/m", file=sys.stderr)
             return 2
         config = replace(config, extra_damping=args.extra_damping)

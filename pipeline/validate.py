@@ -191,7 +191,8 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
         resonances = [damping_test(path, p) for path in damping]
     seconds["damping test"] = t.seconds
     with Timer() as t:
-        assumed = sensitivities(p, parameters, [c for c in conds if c.load == ref.load])
+        assumed = sensitivities(p, parameters, [c for c in conds if c.load == ref.load],
+                                refinement.chosen if refinement else ())
     seconds["assumptions"] = t.seconds
     split = set(training)
     with Timer() as t:
@@ -307,14 +308,15 @@ def held_out_md(v: Validation) -> list[str]:
                    f"{_pct(c.seat_error)} | {_pct(r.seat_error) if r else '–'} | {_pct(c.travel_error)} | "
                    f"{_pct(r.travel_error) if r else '–'} | {_pct(c.worst_ha)} | {_pct(r.worst_ha) if r else '–'} |")
     for name, errs in (("component-only", v.component_errors), ("refined", v.errors if both else [])):
-        judged = np.array([e.seat_error for e in errs if e.held_out])
-        diff = np.array([e.seat_difference for e in errs if e.held_out])
+        held = [e for e in errs if e.held_out]
+        judged = np.array([e.seat_error for e in held])
         if judged.size:
-            res = vchecks.SEAT_RESOLUTION
+            above = sum(e.seat_difference > 0 and not e.level for e in held)
+            below = sum(e.seat_difference < 0 and not e.level for e in held)
             out += ["", f"{name}: mean SEAT error over {judged.size} held-out conditions {judged.mean():+.2%} "
-                    f"(limit ±{vchecks.mean_seat_limit(judged.size):.2%}); {int((diff >= res).sum())} above, "
-                    f"{int((diff <= -res).sum())} below the measurement, {int((abs(diff) < res).sum())} level with "
-                    f"it (|SEAT difference| < {res}); travel errors "
+                    f"(limit ±{vchecks.mean_seat_limit(judged.size):.2%}); {above} above, {below} below the "
+                    f"measurement, {len(held) - above - below} level with it (within the standard error of the "
+                    "measured mean SEAT); travel errors "
                     f"{min(e.travel_error for e in errs if e.held_out):+.2%} to "
                     f"{max(e.travel_error for e in errs if e.held_out):+.2%}."]
     return [*out, "", *verdict_md(v), ""]

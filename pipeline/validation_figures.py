@@ -8,6 +8,7 @@ from __future__ import annotations
 import multiprocessing
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import numpy as np
@@ -203,5 +204,8 @@ def draw_all(v, folder: Path) -> None:
     try:
         with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("fork")) as pool:
             list(pool.map(_draw_one, range(len(figs))))
+    except BrokenProcessPool:  # a child killed (out of memory): draw them here, one by one
+        for name, _caption, draw in figs:
+            draw(v.conditions, folder / name)
     finally:
         _PENDING = ()

@@ -4,7 +4,7 @@ Plants unlike the model's defaults: one equal to the model (sensor noise only), 
 virtual rig's 4 kg shear inertia and its whole sensor chain. The component set is the plant's
 own truth, each identified value given a 1 % standard error (a fixture's choice: the virtual
 rig's identification reaches 0.004-0.14 %, which would pin them harder still). Shaker runs of
-60 s (the campaign's are 180 s) keep the file quick; the refinement's bands need 16 s segments.
+80 s (the campaign's are 180 s) keep the file quick; the refinement needs 8 Welch segments.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from identification import refinement
 from recordings.virtual_rig import RigConfig, Truth, plan, record
 from seat.parameters import dumps
 
-SECONDS = 60.0
+SECONDS = 80.0  # 9 Welch segments of 16 s: the refinement needs 8
 PRIOR = 0.01  # relative standard error given to the component values (see the docstring)
 TRAINING = [("EM3", 1), ("EM6", 1), ("WNP", 1)]
 HELD_OUT = [("EM3", 2)]

@@ -125,7 +125,10 @@ def test_table1_matches_the_golden_file(validated):
     assert len(ours) == len(golden)
     for a, b in zip(ours, golden, strict=True):
         for k in COLUMNS[1:]:
-            assert float(a[k]) == pytest.approx(float(b[k]), rel=2e-5), (
+            # an error column is |sim - meas|/meas of two columns pinned to 2e-5: near 0 (the refined
+            # model's) it is pinned absolutely, to the 2·2e-5 = 0.004 percentage points they allow
+            tol = {"abs": 100 * 2 * 2e-5} if k.endswith("_err_pct") else {"rel": 2e-5}
+            assert float(a[k]) == pytest.approx(float(b[k]), **tol), (
                 f"{a['excitation']} {k}: {a[k]} against golden {b[k]} (if the change is intended, copy "
                 "out/validation/table1.csv of `make validate` to tests/golden/table1.csv)")
 

@@ -101,3 +101,11 @@ def test_iso_10326_run_mean_flags_a_spread_over_5_percent():
     assert run_mean([1.0, 1.02, 0.98]).consistent
     bad = run_mean([1.0, 1.0, 1.2])
     assert not bad.consistent and bad.spread == pytest.approx((1.2 - 3.2 / 3) / (3.2 / 3))  # 12.5 %
+
+
+def test_a_check_given_a_numpy_verdict_still_counts_as_failed():
+    """A verdict computed with numpy (np.False_) must fail the run: `is False` does not see it."""
+    from validation.checks import Check
+
+    c = Check("x", np.float64(2.0) <= 1.0, "detail")
+    assert c.passed is False and "FAIL" in c.line()

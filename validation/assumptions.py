@@ -15,6 +15,7 @@ not listed.
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -69,9 +70,11 @@ def _label(c: Condition) -> str:
     return f"{c.seat} {c.load:g} kg {c.excitation}"
 
 
-def sensitivities(p: seat.SeatParameters, parameters: Path, conds: list[Condition]) -> list[Assumption]:
+def sensitivities(p: seat.SeatParameters, parameters: Path, conds: list[Condition],
+                  refined: Iterable[str] = ()) -> list[Assumption]:
     """Each assumption with the change of SEAT and travel on the first run of each of ``conds``
-    when it is moved by STEP, largest first."""
+    when it is moved by STEP, largest first; ``refined`` values (set by the refinement on the
+    shaker runs) are no longer assumptions and are left out."""
     runs = [(c, c.runs[0]) for c in conds if c.runs]
 
     def response(q: seat.SeatParameters) -> dict[str, tuple[float, float]]:
@@ -84,6 +87,8 @@ def sensitivities(p: seat.SeatParameters, parameters: Path, conds: list[Conditio
 
     moved: dict[str, tuple[float, str, seat.SeatParameters]] = {}
     for name, source in assumed(parameters).items():
+        if name in refined:
+            continue
         value = float(getattr(p, name))
         try:
             moved[name] = (value, source, p.replace(**{name: value * (1 + STEP)}))

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from identification.refinement import COHERENCE_MIN, MOVE_LIMIT, Refinement
+from identification.refinement import COHERENCE_MIN, MIN_SEGMENTS, MOVE_LIMIT, Refinement
 from recordings.campaign import PAPER as PAPER_CAMPAIGN
 from recordings.campaign import Comparison, Reference
 from seat.parameters import UNITS
@@ -43,6 +43,10 @@ class Check:
     passed: bool | None
     detail: str
     applicable: bool = True
+
+    def __post_init__(self) -> None:
+        if self.passed is not None:  # a numpy bool is not False to `is`: every verdict a plain bool
+            object.__setattr__(self, "passed", bool(self.passed))
 
     @classmethod
     def not_applicable(cls, name: str, why: str) -> Check:
@@ -94,22 +98,31 @@ def table1_regression(appendix_a: dict[str, tuple[float, float]],
 ISO_REPEATABILITY = 0.05  # ISO 10326-1: each run's a_w within ±5 % of the runs' mean
 TRAVEL_LIMIT = 0.03  # every held-out condition's travel
 TRAVEL_SOURCE = "issue 14's target, tighter than the paper's own model (1.2-9.1 %, Table 1)"
-HA_LIMIT = 0.05  # |Ha| per 1/3-octave band of 0.5-10 Hz where the measured coherence is >= 0.9
-HA_SOURCE = ("the random error of a Welch |H| at coherence 0.9 with 21 averages (180 s, 16 s, 50 %), "
-             "sqrt(1-0.9)/(sqrt(0.9) sqrt(2*21)) = 5.1 % (Bendat & Piersol)")
-SIGN_SHARE = 2 / 3  # at most this share of the held-out SEAT errors of one sign
-SIGN_SOURCE = "issue 14's target; of 15 errors a fair coin puts 11 or more on one side with probability 12 %"
-# an error has a sign only when it shows at the paper's Table 1 resolution: SEAT to 3 decimals,
-# so a difference under half a unit of the third (0.0005) rounds to none (added after the first
+HA_LIMIT = 0.05  # |Ha| per 1/3-octave band of 0.5-10 Hz where the measured coherence is >= 0.9 (issue 14)
+SIGN_SHARE = 2 / 3  # at most this share of the held-out SEAT errors of one sign (issue 14)
+# an error has a sign only when the measurement resolves it: |SEAT_sim - SEAT_meas| at least the
+# standard error of the condition's measured mean SEAT over its runs (added after the first
 # results; docs/validation.md says why)
-SEAT_RESOLUTION = 0.0005
-# a sign test needs errors enough that all of one sign is unlikely by chance: 2·0.5^n < 5 % from 6
-SIGN_TEST_MIN = 6
+SIGN_TEST_MIN = 6  # a sign test needs errors enough that all of one sign is unlikely by chance: 2·0.5^n < 5 % from 6
+
+
+def _fair_coin_fails(n: int) -> float:
+    """Probability that a fair coin's n tosses put more than SIGN_SHARE of them on one side."""
+    k = math.floor(SIGN_SHARE * n) + 1  # the fewest on one side that fail
+    tail = sum(math.comb(n, j) for j in range(k, n + 1)) / 2**n
+    return min(1.0, 2 * tail)
+
+
+def ha_random_error(segments: int, coherence: float = COHERENCE_MIN) -> float:
+    """The normalised random error of a Welch transfer-function magnitude at ``coherence`` (γ²)
+    with ``segments`` averages, √(1 − γ²)/(γ √(2 n)) (Bendat & Piersol)."""
+    return math.sqrt(1 - coherence) / (math.sqrt(coherence) * math.sqrt(2 * segments))
 
 
 def mean_seat_limit(n: int) -> float:
-    """The limit on the mean SEAT error over ``n`` held-out conditions: twice the standard error of
-    a mean of n errors each spread uniformly within ISO 10326-1's ±5 % (σ = 5 %/√3): 1.49 % for 15."""
+    """The limit on the mean SEAT error over ``n`` held-out conditions: issue 14's ±1.5 % for the
+    paper's 15, which is twice the standard error of a mean of 15 errors spread uniformly within
+    ISO 10326-1's ±5 % (σ = 5 %/√3), 1.49 %; for other n the same, 2·5 %/√3/√n."""
     return 2 * ISO_REPEATABILITY / math.sqrt(3) / math.sqrt(n)
 
 
@@ -128,12 +141,15 @@ def held_out(errs: list[Errors], model: str) -> list[Check]:
                          f"{e.travel_error:+.2%} (limit ±{TRAVEL_LIMIT:.0%}: {TRAVEL_SOURCE})"))
         if np.isfinite(e.worst_ha):
             coherent = int(np.isfinite(e.ha_errors).sum())
+            eps = ha_random_error(e.segments)
             out.append(Check(f"{model} model, |Ha|, {e.label} (held out)", abs(e.worst_ha) <= HA_LIMIT,
-                             f"worst of {coherent} coherent 1/3-octave bands {e.worst_ha:+.2%} (limit "
-                             f"±{HA_LIMIT:.0%}: {HA_SOURCE})"))
+                             f"worst of {coherent} coherent 1/3-octave bands {e.worst_ha:+.2%} (limit ±{HA_LIMIT:.0%}: "
+                             f"issue 14's; one run's |H| at coherence 0.9 with its {e.segments} Welch averages has a "
+                             f"random error of {eps:.1%}, Bendat & Piersol)"))
         else:
             out.append(Check.not_applicable(f"{model} model, |Ha|, {e.label} (held out)",
-                                            f"no 1/3-octave band of 0.5-10 Hz has coherence >= {COHERENCE_MIN}"))
+                                            f"no 1/3-octave band of 0.5-10 Hz has coherence >= {COHERENCE_MIN} "
+                                            f"(from at least {MIN_SEGMENTS} Welch segments)"))
     if not judged:
         return [*out, Check.not_applicable(f"{model} model, held-out SEAT", "no held-out condition: every "
                                            "condition has a training run")]
@@ -141,22 +157,29 @@ def held_out(errs: list[Errors], model: str) -> list[Check]:
     limit = mean_seat_limit(len(judged))
     out.append(Check(f"{model} model, mean SEAT error over {len(judged)} held-out conditions",
                      abs(errors.mean()) <= limit,
-                     f"{errors.mean():+.2%} (limit ±{limit:.2%}: twice the standard error of a mean of "
-                     f"{len(judged)} errors spread within ISO 10326-1's ±5 %, 2·5 %/√3/√{len(judged)})"))
-    diff = np.array([e.seat_difference for e in judged])
-    above, below = int((diff >= SEAT_RESOLUTION).sum()), int((diff <= -SEAT_RESOLUTION).sum())
+                     f"{errors.mean():+.2%} (limit ±{limit:.2%}: issue 14's ±1.5 % at 15 conditions, as twice "
+                     f"the standard error of a mean of {len(judged)} errors spread within ISO 10326-1's ±5 %, "
+                     f"2·5 %/√3/√{len(judged)})"))
+    above = sum(e.seat_difference > 0 and not e.level for e in judged)
+    below = sum(e.seat_difference < 0 and not e.level for e in judged)
     level = len(judged) - above - below
-    share = max(above, below) / len(judged)
-    if len(judged) < SIGN_TEST_MIN:
-        out.append(Check.not_applicable(f"{model} model, sign balance of the held-out SEAT errors",
-                                        f"{len(judged)} held-out condition(s) ({above} above, {below} below); a "
-                                        f"sign test needs at least {SIGN_TEST_MIN}: with fewer, all of one sign "
-                                        "happens by chance with probability 6 % or more"))
+    signed = above + below
+    counts = (f"{above} above, {below} below the measurement, {level} level with it (within the standard error "
+              "of the measured mean SEAT)")
+    if signed == 0 and len(judged) >= SIGN_TEST_MIN:
+        out.append(Check(f"{model} model, sign balance of the held-out SEAT errors", True,
+                         f"{counts}: none of the {len(judged)} has a sign the measurement resolves, so none is of "
+                         f"one sign (limit {SIGN_SHARE:.0%}: issue 14's)"))
         return out
+    if signed < SIGN_TEST_MIN:
+        out.append(Check.not_applicable(f"{model} model, sign balance of the held-out SEAT errors",
+                                        f"{counts}; a sign test needs at least {SIGN_TEST_MIN} errors with a sign: "
+                                        "with fewer, all of one sign happens by chance with probability 6 % or more"))
+        return out
+    share = max(above, below) / signed
     out.append(Check(f"{model} model, sign balance of the held-out SEAT errors", share <= SIGN_SHARE,
-                     f"{above} above, {below} below the measurement, {level} level with it (|SEAT difference| < "
-                     f"{SEAT_RESOLUTION}, the paper's 3 decimals); {share:.0%} of one sign (limit {SIGN_SHARE:.0%}: "
-                     f"{SIGN_SOURCE})"))
+                     f"{counts}; {share:.0%} of the {signed} with a sign on one side (limit {SIGN_SHARE:.0%}: issue "
+                     f"14's; a fair coin exceeds it with probability {_fair_coin_fails(signed):.0%})"))
     return out
 
 
@@ -170,7 +193,8 @@ def refinement(r: Refinement) -> list[Check]:
         detail = (f"{prior.value:.6g} ({prior.source}, ±{prior.sigma:.3g}) -> {value:.6g} ± {r.stderr[n]:.3g} "
                   f"{UNITS[n]}, moved {r.moved(n):+.1f} σ")
         if prior.source == "assumption":
-            out.append(Check(f"refinement, {n} (no stage identifies it)", None, detail))
+            out.append(Check(f"refinement, {n} (no stage identifies it): within {MOVE_LIMIT:g} σ of its assumption",
+                             abs(r.moved(n)) <= MOVE_LIMIT, detail + f" (limit ±{MOVE_LIMIT:g} σ: issue 14)"))
         else:
             out.append(Check(f"refinement, {n}: within {MOVE_LIMIT:g} component standard errors",
                              abs(r.moved(n)) <= MOVE_LIMIT,

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from identification.refinement import COHERENCE_MIN, band_mean, bands
+from identification.refinement import COHERENCE_MIN, MIN_SEGMENTS, band_mean, bands, segments
 from validation.shaker import RunComparison
 from validation.table1 import Condition
 
@@ -29,8 +29,16 @@ class Errors:
     held_out: bool  # no run of the condition was fitted
     seat_error: float  # of the mean SEAT over the held-out runs
     seat_difference: float  # simulated - measured mean SEAT (absolute)
+    seat_meas_se: float  # standard error of the measured mean SEAT over the runs (NaN for one run)
     travel_error: float  # of the mean peak-to-peak travel
     ha_errors: np.ndarray  # |Ha| per 1/3-octave band (NaN where the coherence is below COHERENCE_MIN)
+    segments: int  # Welch segments of the shortest held-out run
+
+    @property
+    def level(self) -> bool:
+        """The SEAT error is within the standard error of the measured mean SEAT: the measurement
+        does not resolve its sign (never, with one run)."""
+        return bool(abs(self.seat_difference) < self.seat_meas_se)
 
     @property
     def label(self) -> str:
@@ -61,12 +69,16 @@ def errors(conds: list[Condition], training: set[Path]) -> list[Errors]:
         if not held:
             continue
         s_sim, s_meas = (np.mean([getattr(r, w).seat for r in held]) for w in ("simulated", "measured"))
+        measured = [r.measured.seat for r in held]
+        se = float(np.std(measured, ddof=1) / np.sqrt(len(measured))) if len(measured) > 1 else float("nan")
         d_sim, d_meas = (np.mean([getattr(r, w).travel for r in held]) for w in ("simulated", "measured"))
         ratios, coherences = zip(*(_ha_ratio(r) for r in held), strict=True)
-        coherent = np.min(coherences, axis=0) >= COHERENCE_MIN
+        enough = all(segments(r.t.size, r.meta.sample_rate) >= MIN_SEGMENTS for r in held)
+        coherent = (np.min(coherences, axis=0) >= COHERENCE_MIN) & enough  # too few segments: no coherence
         ha = np.where(coherent, np.mean(ratios, axis=0) - 1, np.nan)
         out.append(Errors(c.seat, c.load, c.excitation, len(held), len(held) == len(c.runs),
-                          float(s_sim / s_meas - 1), float(s_sim - s_meas), float(d_sim / d_meas - 1), ha))
+                          float(s_sim / s_meas - 1), float(s_sim - s_meas), se, float(d_sim / d_meas - 1), ha,
+                          min(segments(r.t.size, r.meta.sample_rate) for r in held)))
     return out
 
 
