@@ -101,7 +101,7 @@ def test_the_refined_set_is_a_parameter_file_and_recovers_the_rigs_inertia(valid
     assert done.returncode == 0, done.stderr
     checks_txt = (root / "val" / "checks.txt").read_text()
     assert "pass   refined model, mean SEAT error over 15 held-out conditions" in checks_txt
-    assert "report refinement, m_sh (no stage identifies it): 0 (assumption" in checks_txt
+    assert "pass   refinement, m_sh (no stage identifies it): within 3 σ of its assumption: 0 (assumption" in checks_txt
 
 
 def test_no_refine_validates_the_component_set_and_its_offset_fails(validated, tmp_path):
