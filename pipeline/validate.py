@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import csv
 import io
+import json
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -425,13 +427,26 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
 
 
 def refined_toml(r: Refinement, parameters: Path) -> str:
-    """The refined parameter set as a parameter file every command reads (``seat.load``), with
-    what it rests on in its header."""
+    """The refined parameter set as a parameter file every command reads (``seat.load``): the
+    component file's [identified] and [not_identified] tables carried over, each refined value
+    moved to [identified] with its standard error and stage "refinement" (so that validating
+    the file again starts from the refined values with their σ, not from the assumptions)."""
+    table = tomllib.loads(parameters.read_text(encoding="utf-8"))
+    identified = dict(table.get("identified", {}))
+    for n in r.chosen:
+        identified[n] = {"value": getattr(r.refined, n), "stderr": r.stderr[n], "stage": "refinement"}
+    not_identified = {k: v for k, v in table.get("not_identified", {}).items() if k not in r.chosen}
     head = [f"# Refined by `make validate` (identification/refinement.py) from {parameters} on the shaker runs",
             f"# {', '.join(p.name for p in r.training)}; SI units throughout."]
     head += [f"# {n}: {r.priors[n].value:.6g} ({r.priors[n].source}) -> {getattr(r.refined, n):.6g} ± "
              f"{r.stderr[n]:.3g} {UNITS[n]}" for n in r.chosen]
-    return "\n".join(head) + "\n" + dumps(r.refined)
+    lines = ["", "[identified]  # value, standard error (1 sigma), stage"]
+    lines += [f"{n} = {{ value = {e['value']!r}, stderr = {e['stderr']!r}, stage = {json.dumps(str(e['stage']))} }}"
+              for n, e in identified.items() if isinstance(e, dict) and {"value", "stderr"} <= set(e)]
+    lines += ["", "[not_identified]  # value and where it comes from"]
+    lines += [f"{n} = {{ value = {e['value']!r}, source = {json.dumps(str(e.get('source', '')))} }}"
+              for n, e in not_identified.items() if isinstance(e, dict) and "value" in e]
+    return "\n".join(head) + "\n" + dumps(r.refined) + "\n".join(lines) + "\n"
 
 
 def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figures: bool = True) -> Path:

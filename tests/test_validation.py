@@ -14,6 +14,7 @@ import pytest
 
 import recordings
 import seat
+from identification import refinement
 from pipeline.validate import OUTPUTS, REFINED, run, write
 from pipeline.validation_figures import figures
 from recordings import campaign, excitation
@@ -102,6 +103,13 @@ def test_the_refined_set_is_a_parameter_file_and_recovers_the_rigs_inertia(valid
     checks_txt = (root / "val" / "checks.txt").read_text()
     assert "pass   refined model, mean SEAT error over 15 held-out conditions" in checks_txt
     assert "pass   refinement, m_sh (no stage identifies it): within 3 σ of its assumption: 0 (assumption" in checks_txt
+    # validated again, the refined file starts from the refined values with their σ, not from the assumptions
+    table = tomllib.loads((root / "val" / REFINED).read_text())
+    assert table["identified"]["m_sh"]["stage"] == "refinement" and "m_s" not in table["not_identified"]
+    again = refinement.refine(root / "val" / REFINED, refinement.training_runs(
+        sorted((root / "rec").glob("shaker_*.mcap")), "conventional", 100.0))
+    assert again.priors["m_sh"].source == "component stage refinement"
+    assert abs(again.refined.m_sh - refined.m_sh) <= table["identified"]["m_sh"]["stderr"]
 
 
 def test_no_refine_validates_the_component_set_and_its_offset_fails(validated, tmp_path):
