@@ -31,7 +31,7 @@ from identification.common import IdentificationError, RecordingSet, StageResult
 from identification.stage import Prior, Stage
 from recordings import catalogue
 from recordings.folders import FAILED, NEEDS, claimed, keep_previous, staged
-from seat.parameters import NUMERIC, SOURCES, SeatParameters, bouc_wen_comment
+from seat.parameters import NUMERIC, SOURCES, SeatParameters, bouc_wen_comment, toml_string
 
 
 def not_identified(stages: list[Stage]) -> dict[str, str]:
@@ -104,10 +104,6 @@ def characterisation_files(recs: RecordingSet) -> list[str]:
     return sorted(path.name for path, meta in recs.meta.items() if meta.test_kind in kinds)
 
 
-def _toml_string(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
 def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[Stage] | None = None,
                     characterisation: list[str] | None = None, start: str | None = None) -> str:
     """The identified parameter file (read back by ``seat.load``); ``start`` names the starting set
@@ -115,7 +111,7 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
     units = {f.name: f.metadata["unit"] for f in fields(SeatParameters)}
     stage_of = {name: r for r in results for name in r.values}
     lines = ["# Identified by `make identify` (pipeline/identify.py); SI units throughout.",
-             "[seat]", f'name = "{p.name}"', f"reservoir = {'true' if p.reservoir else 'false'}",
+             "[seat]", f"name = {toml_string(p.name)}", f"reservoir = {'true' if p.reservoir else 'false'}",
              'bouc_wen = "paper"  # the labels of beta and gamma (see [parameters])', "", "[parameters]"]
     for n in NUMERIC:
         if n == "beta":
@@ -123,7 +119,8 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
         lines.append(f"{n} = {getattr(p, n)!r}  # [{units[n]}]")
     lines += ["", "[identified]  # value, standard error (1 sigma), stage"]
     for name, r in stage_of.items():
-        lines.append(f'{name} = {{ value = {r.values[name]!r}, stderr = {r.stderr[name]!r}, stage = "{r.stage}" }}')
+        lines.append(f"{name} = {{ value = {r.values[name]!r}, stderr = {r.stderr[name]!r}, "
+                     f"stage = {toml_string(r.stage)} }}")
     lines += ["", "[not_identified]  # value and where it comes from"]
     sources = not_identified(registry.STAGES if stages is None else stages)
     appendix_a = seat.modified()
@@ -134,13 +131,13 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
                 for r in results for n, (_, why) in r.not_determined.items()}
     for name in NUMERIC:
         if name not in stage_of:
-            lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = {_toml_string(sources[name])} }}')
+            lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = {toml_string(sources[name])} }}')
     lines += ["", "[provenance]", f'package = "seat-rig {_version()}"', "inputs = ["]
     for path in sorted({path for r in results for path in r.inputs}):
-        lines.append(f'  {{ file = "{path.name}", sha256 = "{_sha256(path)}" }},')
+        lines.append(f'  {{ file = {toml_string(path.name)}, sha256 = "{_sha256(path)}" }},')
     lines += ["]", "stage_seconds = { " + ", ".join(f"{r.stage} = {r.seconds:.3f}" for r in results) + " }"]
     if characterisation is not None:  # every characterisation recording the folder held, read or not
-        lines.append("characterisation = [" + ", ".join(f'"{n}"' for n in characterisation) + "]")
+        lines.append("characterisation = [" + ", ".join(toml_string(n) for n in characterisation) + "]")
     return "\n".join(lines) + "\n"
 
 

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,7 +35,7 @@ from recordings.campaign import PAPER, Campaign, from_conditions
 from recordings.excitation import CLASSES, InputClass
 from recordings.folders import staged
 from seat.parallel import thread_map
-from seat.parameters import UNITS, dumps
+from seat.parameters import UNITS, dumps, toml_string
 from validation import checks as vchecks
 from validation.assumptions import STEP, Assumption, sensitivities
 from validation.damping import Resonance, damping_test
@@ -417,7 +416,7 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
                    f"{_hours(time_to_reach(LIMIT_VALUE, a_ws))} |")
     if v.resonances:
         out += ["", "## Damping test (sine sweep)", "", "| recording | seat | load [kg] | f measured [Hz] | "
-                "|H1| measured | f simulated [Hz] | |H1| simulated |", "|---|---|---|---|---|---|---|"]
+                "\\|H1\\| measured | f simulated [Hz] | \\|H1\\| simulated |", "|---|---|---|---|---|---|---|"]
         out += [f"| {r.path.name} | {r.seat} | {r.load:g} | {r.f_measured:.3f} | {r.H_measured:.3f} | "
                 f"{r.f_simulated:.3f} | {r.H_simulated:.3f} |" for r in v.resonances]
     out += ["", "## Figures", ""]
@@ -441,10 +440,10 @@ def refined_toml(r: Refinement, parameters: Path) -> str:
     head += [f"# {n}: {r.priors[n].value:.6g} ({r.priors[n].source}) -> {getattr(r.refined, n):.6g} ± "
              f"{r.stderr[n]:.3g} {UNITS[n]}" for n in r.chosen]
     lines = ["", "[identified]  # value, standard error (1 sigma), stage"]
-    lines += [f"{n} = {{ value = {e['value']!r}, stderr = {e['stderr']!r}, stage = {json.dumps(str(e['stage']))} }}"
+    lines += [f"{n} = {{ value = {e['value']!r}, stderr = {e['stderr']!r}, stage = {toml_string(str(e['stage']))} }}"
               for n, e in identified.items() if isinstance(e, dict) and {"value", "stderr"} <= set(e)]
     lines += ["", "[not_identified]  # value and where it comes from"]
-    lines += [f"{n} = {{ value = {e['value']!r}, source = {json.dumps(str(e.get('source', '')))} }}"
+    lines += [f"{n} = {{ value = {e['value']!r}, source = {toml_string(str(e.get('source', '')))} }}"
               for n, e in not_identified.items() if isinstance(e, dict) and "value" in e]
     return "\n".join(head) + "\n" + dumps(r.refined) + "\n".join(lines) + "\n"
 

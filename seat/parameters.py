@@ -9,6 +9,7 @@ paper's reported optimum. Parameter files are TOML; a value is either a number i
 
 from __future__ import annotations
 
+import json
 import tomllib
 from dataclasses import asdict, dataclass, field, fields, replace
 from importlib import resources
@@ -294,9 +295,15 @@ def load(path: Path | str) -> SeatParameters:
                       origin=str(path))
 
 
+def toml_string(text: str) -> str:
+    """``text`` as a TOML basic string, quotes, backslashes and control characters escaped (JSON's
+    escapes are all TOML's), so that a seat named like ``seat "42" C:/lab`` with a backslash reads back."""
+    return json.dumps(str(text), ensure_ascii=False)
+
+
 def dumps(p: SeatParameters) -> str:
     """The parameter set as TOML, SI, one commented line per value (round-trips exactly)."""
-    lines = ["[seat]", f'name = "{p.name}"', f"reservoir = {'true' if p.reservoir else 'false'}",
+    lines = ["[seat]", f"name = {toml_string(p.name)}", f"reservoir = {'true' if p.reservoir else 'false'}",
              'bouc_wen = "paper"  # the labels of beta and gamma (see [parameters])', "", "[parameters]  # SI units"]
     for f in fields(SeatParameters):
         if f.name in NUMERIC:

@@ -214,3 +214,23 @@ def test_bouc_wen_labels_are_declared_and_never_misread(tmp_path):
     (tmp_path / "bad.toml").write_text(head + 'bouc_wen = "wen"\n')
     with pytest.raises(seat.ParameterError, match=r'bouc_wen = .wen.: write "paper" or "standard"'):
         seat.load(tmp_path / "bad.toml")
+
+
+def test_a_seat_name_with_quotes_and_backslashes_round_trips_through_every_writer(tmp_path):
+    """Issue 15 item 5: the parameter file (seat.dumps), the identification's file and the
+    validation's refined file write strings as TOML strings, escaped."""
+    import tomllib
+
+    from pipeline.identify import parameters_toml
+    from seat.parameters import dumps
+
+    name = 'seat "42" C:\\lab\tline\nnext'
+    p = seat.modified().replace(name=name)
+    path = tmp_path / "p.toml"
+    path.write_text(dumps(p), encoding="utf-8")
+    assert seat.load(path) == p
+    identified = tmp_path / "identified.toml"
+    identified.write_text(parameters_toml(p, [], stages=[], start=name), encoding="utf-8")
+    table = tomllib.loads(identified.read_text(encoding="utf-8"))
+    assert table["seat"]["name"] == name
+    assert seat.load(identified).name == name
