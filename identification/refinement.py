@@ -30,7 +30,7 @@ import numpy as np
 import recordings
 import seat
 from identification.common import IdentificationError
-from recordings.spectra import SEGMENT_S, segment_length, spectra
+from recordings.spectra import SEGMENT_S, Transforms, segment_length, spectra
 from seat import admissible
 from seat.parallel import thread_map
 
@@ -139,17 +139,15 @@ def band_mean(f: np.ndarray, x: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return np.array([float(np.mean(x[(f >= lo) & (f < hi)])) for lo, hi in edges])
 
 
-def band_rms(x: np.ndarray, fs: float, edges: np.ndarray) -> np.ndarray:
-    """r.m.s. of ``x`` in each band of ``edges`` (from its Welch PSD; bands of equal width in
-    bins compare by their mean power density as well as by their power)."""
-    t = spectra(fs, x)
-    return np.sqrt(band_mean(t.f, t.density(0), edges))
+def band_rms(t: Transforms, i: int, edges: np.ndarray) -> np.ndarray:
+    """r.m.s. of signal ``i`` of the transforms ``t`` in each band of ``edges`` (from its Welch
+    PSD; bands compare by their mean power density as well as by their power)."""
+    return np.sqrt(band_mean(t.f, t.density(i), edges))
 
 
-def band_coherence(x: np.ndarray, y: np.ndarray, fs: float, edges: np.ndarray) -> np.ndarray:
-    """Coherence of ``y`` with ``x`` averaged over each band (Welch, the same settings)."""
-    t = spectra(fs, x, y)
-    return band_mean(t.f, np.abs(t.density(0, 1)) ** 2 / (t.density(0) * t.density(1)), edges)
+def band_coherence(t: Transforms, i: int, j: int, edges: np.ndarray) -> np.ndarray:
+    """Coherence of signals i and j of ``t``, averaged over each band of ``edges``."""
+    return band_mean(t.f, np.abs(t.density(i, j)) ** 2 / (t.density(i) * t.density(j)), edges)
 
 
 def training_runs(paths: list[Path], seat_name: str, load: float) -> list[Path]:
@@ -181,8 +179,9 @@ def read_run(path: Path) -> Run:
     if segments(a_p.size, fs) < MIN_SEGMENTS:
         raise NotRefinable(STAGE, f"{path}: {a_p.size / fs:.0f} s give {segments(a_p.size, fs)} Welch segment(s); "
                            f"a coherence needs at least {MIN_SEGMENTS} ({(MIN_SEGMENTS + 1) * SEGMENT_S / 2:.0f} s)")
-    used = (band_coherence(a_p, a_s, fs, edges) >= COHERENCE_MIN) & (band_coherence(a_p, z, fs, edges) >= COHERENCE_MIN)
-    return Run(path, rec.meta, a_p - np.mean(a_p), band_rms(a_s, fs, edges), band_rms(z, fs, edges), used)
+    t = spectra(fs, a_p, a_s, z)  # each signal transformed once
+    used = (band_coherence(t, 0, 1, edges) >= COHERENCE_MIN) & (band_coherence(t, 0, 2, edges) >= COHERENCE_MIN)
+    return Run(path, rec.meta, a_p - np.mean(a_p), band_rms(t, 1, edges), band_rms(t, 2, edges), used)
 
 
 def _seat_for(p: seat.SeatParameters, meta: recordings.TestMeta) -> seat.SeatParameters:
@@ -199,7 +198,7 @@ def _log_ratios(p: seat.SeatParameters, runs: list[Run]) -> tuple[np.ndarray, np
         except (seat.InputError, seat.ParameterError) as exc:
             raise IdentificationError(STAGE, f"{r.path}: {exc}") from None
         t = spectra(r.meta.sample_rate, sim["x_ddot"].to_numpy(), sim["z"].to_numpy())
-        a, z = (np.sqrt(band_mean(t.f, t.density(k), edges))[r.used] for k in (0, 1))
+        a, z = (band_rms(t, k, edges)[r.used] for k in (0, 1))
         return np.log(a / r.seat_bands[r.used]), np.log(z / r.z_bands[r.used])
 
     a_out, z_out = zip(*thread_map(one, runs), strict=True)
@@ -350,14 +349,13 @@ def refine(parameters: Path, training: list[Path], start: seat.SeatParameters | 
         scale = new
         if settled or not chosen:
             break
-    names = [n for n in CANDIDATES if n in priors]
-    a, z = _log_ratios(current, runs)
+    names = [n for n in CANDIDATES if n in priors]  # a, z: the residuals at ``current``, from the loop's last pass
     rows = np.concatenate([np.full(a.size, scale[0]), np.full(z.size, scale[1])])
     at_fit = _jacobian(current, runs, names, scale, np.concatenate([a / scale[0], z / scale[1]])) * rows[:, None]
     asked = disagreements(at_fit, names, (a, z), scale, priors, current)
     evaluations += len(names)
     return Refinement(p, current.replace(name=f"{p.name} refined"), list(training), priors, chosen, why, shaker_sigma,
-                      corr, stderr, fitted_rms, start_rms, int(sum(r.used.sum() for r in runs)), evaluations + 1,
+                      corr, stderr, fitted_rms, start_rms, int(sum(r.used.sum() for r in runs)), evaluations,
                       time.perf_counter() - t0, names, asked)
 
 

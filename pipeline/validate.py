@@ -312,11 +312,10 @@ def held_out_md(v: Validation) -> list[str]:
         held = [e for e in errs if e.held_out]
         judged = np.array([e.seat_error for e in held])
         if judged.size:
-            above = sum(e.seat_difference > 0 and not e.level for e in held)
-            below = sum(e.seat_difference < 0 and not e.level for e in held)
+            above, below, level = vchecks.sign_counts(held)
             out += ["", f"{name}: mean SEAT error over {judged.size} held-out conditions {judged.mean():+.2%} "
                     f"(limit ±{vchecks.mean_seat_limit(judged.size):.2%}); {above} above, {below} below the "
-                    f"measurement, {len(held) - above - below} level with it (within the standard error of the "
+                    f"measurement, {level} level with it (within the standard error of the "
                     "measured mean SEAT); travel errors "
                     f"{min(e.travel_error for e in errs if e.held_out):+.2%} to "
                     f"{max(e.travel_error for e in errs if e.held_out):+.2%}."]

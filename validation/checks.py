@@ -126,6 +126,14 @@ def mean_seat_limit(n: int) -> float:
     return 2 * ISO_REPEATABILITY / math.sqrt(3) / math.sqrt(n)
 
 
+def sign_counts(errs: list[Errors]) -> tuple[int, int, int]:
+    """(above, below, level): the errors above and below the measurement, and those level with it
+    (within the standard error of the measured mean SEAT, :attr:`Errors.level`)."""
+    above = sum(e.seat_difference > 0 and not e.level for e in errs)
+    below = sum(e.seat_difference < 0 and not e.level for e in errs)
+    return above, below, len(errs) - above - below
+
+
 def held_out(errs: list[Errors], model: str) -> list[Check]:
     """The issue-14 targets on the held-out conditions of ``model`` (e.g. "refined"), and each
     condition's errors (the training conditions' held-out runs reported, not judged)."""
@@ -160,9 +168,7 @@ def held_out(errs: list[Errors], model: str) -> list[Check]:
                      f"{errors.mean():+.2%} (limit ±{limit:.2%}: issue 14's ±1.5 % at 15 conditions, as twice "
                      f"the standard error of a mean of {len(judged)} errors spread within ISO 10326-1's ±5 %, "
                      f"2·5 %/√3/√{len(judged)})"))
-    above = sum(e.seat_difference > 0 and not e.level for e in judged)
-    below = sum(e.seat_difference < 0 and not e.level for e in judged)
-    level = len(judged) - above - below
+    above, below, level = sign_counts(judged)
     signed = above + below
     counts = (f"{above} above, {below} below the measurement, {level} level with it (within the standard error "
               "of the measured mean SEAT)")
