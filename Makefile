@@ -51,9 +51,11 @@ identify: $(STAMP) $(if $(RECORDINGS),,recordings)
 # reference condition), then every shaker run against it, Table 1 and its checks on the held-out
 # runs (identifies first when out/identification is missing or was made from other recordings);
 # exit 1 when a check fails. CAMPAIGN=file.toml names a laboratory's campaign (reference
-# condition, comparison, figures); NO_REFINE=1 validates the component-identified set as it is
+# condition, comparison, figures); LIMITS=file.toml the laboratory's acceptance limits for the test
+# sheet (validation/limits.py); NO_REFINE=1 validates the component-identified set as it is.
+# Writes out/report.html (one self-contained page) and out/summary.json beside out/validation
 validate: $(STAMP) $(if $(RECORDINGS),,recordings)
-	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation $(if $(CAMPAIGN),--campaign $(CAMPAIGN)) $(if $(NO_REFINE),--no-refine)
+	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation $(if $(CAMPAIGN),--campaign $(CAMPAIGN)) $(if $(LIMITS),--limits $(LIMITS)) $(if $(NO_REFINE),--no-refine)
 
 # the second plant (docs/validation.md): no shear inertia, 150 N s/m of pivot damping the model
 # lacks; recorded, identified and validated under data/second_plant and out/second_plant (about 4

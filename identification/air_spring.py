@@ -15,7 +15,15 @@ import lmfit
 import numpy as np
 
 import seat
-from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, correlations, nrmse
+from identification.common import (
+    IdentificationError,
+    RecordingSet,
+    StageResult,
+    check_fit,
+    correlations,
+    fit_panels,
+    nrmse,
+)
 from identification.stage import Prior, Stage
 from identification.suspension import white_noise_level
 from seat.admissible import ceiling
@@ -73,12 +81,11 @@ def _without_relaxation(slow, start: Prior, why: str | None = None) -> StageResu
     values, errors = check_fit(NAME, fit, ["A_ef"])
 
     def plot(fig):
-        ax = fig.add_subplot(1, 1, 1)
+        ax, res = fit_panels(fig, 1, 1, "air-spring height h_as [mm]", "force F [N]", "N")
+        model = values["A_ef"] * gauge + fit.params["F_0"].value
         ax.plot(h * 1e3, F, ".", ms=1, label="measured")
-        ax.plot(h * 1e3, values["A_ef"] * gauge + fit.params["F_0"].value, "-",
-                label="A_ef (p - p0) + F_0")
-        ax.set_xlabel("air-spring height h_as [mm]")
-        ax.set_ylabel("force F [N]")
+        ax.plot(h * 1e3, model, "-", label="A_ef (p - p0) + F_0")
+        res.plot(h * 1e3, F - model, ".", ms=1)
         ax.legend()
 
     why = why or ("no air_spring_relaxation recording: the 1 mHz triangle is nearly isothermal and does not carry "
@@ -173,24 +180,22 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         raise IdentificationError(NAME, "the pressure model could not be simulated; check the recordings")
 
     def plot(fig):
-        ax = fig.add_subplot(1, 3, 1)
+        ax, res = fit_panels(fig, 3, 1, "air-spring height h_as [mm]", "force F [N]", "N")
+        model = A_ef * gauge + fit_area.params["F_0"].value
         ax.plot(h_s * 1e3, F, ".", ms=1, label="measured")
-        ax.plot(h_s * 1e3, A_ef * gauge + fit_area.params["F_0"].value, "-", label="A_ef (p - p0) + F_0")
-        ax.set_xlabel("air-spring height h_as [mm]")
-        ax.set_ylabel("force F [N]")
+        ax.plot(h_s * 1e3, model, "-", label="A_ef (p - p0) + F_0")
+        res.plot(h_s * 1e3, F - model, ".", ms=1)
         ax.legend()
-        ax = fig.add_subplot(1, 3, 2)
+        ax, res = fit_panels(fig, 3, 2, "air-spring height h_as [mm]", "pressure [bar abs]", "mbar")
         ax.plot(h_s * 1e3, p_s / 1e5, ".", ms=1, label="measured")
         ax.plot(h_s * 1e3, p_model_slow / 1e5, "-", label="eqs. 4-6")
-        ax.set_xlabel("air-spring height h_as [mm]")
-        ax.set_ylabel("pressure [bar abs]")
+        res.plot(h_s * 1e3, (p_s - p_model_slow) / 1e2, ".", ms=1)
         ax.legend()
-        ax = fig.add_subplot(1, 3, 3)
+        ax, res = fit_panels(fig, 3, 3, "time [s]", "pressure [bar abs]", "mbar")
         t = relax.data.index.to_numpy()
         ax.plot(t, p_r / 1e5, ".", ms=1, label="measured")
         ax.plot(t, p_model_relax / 1e5, "-", label=f"α_as = {alpha:.3g}")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("pressure [bar abs]")
+        res.plot(t, (p_r - p_model_relax) / 1e2, ".", ms=1)
         ax.set_title("compression and hold")
         ax.legend()
 

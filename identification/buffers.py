@@ -23,6 +23,7 @@ from identification.common import (
     check_fit,
     correlations,
     cycle_frequency,
+    fit_panels,
     nrmse,
     undetermined,
 )
@@ -33,6 +34,7 @@ from seat.forces import buffer_force
 
 NAME = "buffers"
 NAMES = ["k_d1", "k_d3", "k_u1", "k_u3", "d_d", "d_u"]
+PLOT_MARGIN = 0.010  # m of free travel drawn before each contact point
 # the stiffness terms: a stroke that barely enters a buffer leaves its cubic term undetermined (it
 # ends at zero), one whose force at the contact is small against the noise its linear term; such a
 # term is held at the starting set's value and said so, rather than the whole campaign refused
@@ -180,13 +182,21 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
                 "nrmse_contact": float(max(windows))}
 
     def plot(fig):
-        ax = fig.add_subplot(1, 1, 1)
-        for r, z, F_b, model in fits:
-            ax.plot(z * 1e3, F_b, ".", ms=1, label=f"measured F - F_as - F_d - F_ff, run {r.meta.run}")
-            ax.plot(z * 1e3, model, "-", lw=0.8, label=f"eqs. 9-11, run {r.meta.run}")
-        ax.set_xlabel("relative displacement z [mm]")
-        ax.set_ylabel("buffer force F_b [N]")
-        ax.legend(fontsize=7)
+        """The two end stops side by side (the free travel between them carries no buffer force),
+        each from PLOT_MARGIN before its contact point to the deepest stroke."""
+        stops = (("lower end stop (eq. 9)", lambda z: z < values["d_d"] + PLOT_MARGIN),
+                 ("upper end stop (eq. 10)", lambda z: z > values["d_u"] - PLOT_MARGIN))
+        for k, (title, near) in enumerate(stops):
+            ax, res = fit_panels(fig, 2, k + 1, "relative displacement z [mm]", "buffer force F_b [N]", "N")
+            for r, z, F_b, model in fits:
+                m = near(z)
+                (dots,) = ax.plot(z[m] * 1e3, F_b[m], ".", ms=1, label=f"measured F - F_as - F_d - F_ff, run {r.meta.run}")
+                ax.plot(z[m] * 1e3, model[m], "-", lw=0.8, label=f"eqs. 9-11, run {r.meta.run}")
+                res.plot(z[m] * 1e3, F_b[m] - model[m], ".", ms=1, color=dots.get_color())
+            ax.axvline((values["d_d"] if k == 0 else values["d_u"]) * 1e3, color="0.5", lw=0.7, ls="--",
+                       label="contact point d_d" if k == 0 else "contact point d_u")
+            ax.set_title(title)
+            ax.legend(fontsize=7)
 
     def describe(fit) -> str:
         return ", ".join(f"{n} = {fit.params[n].value:.4g} ± {fit.params[n].stderr or float('nan'):.2g}"

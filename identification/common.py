@@ -304,3 +304,19 @@ class Timer:
 
     def __exit__(self, *exc: object) -> None:
         self.seconds = time.perf_counter() - self.start
+
+
+def fit_panels(fig, columns: int, column: int, xlabel: str, ylabel: str, unit: str):
+    """A fit's axes in column ``column`` (1-based) of ``columns``: measured against model above, the
+    residual (measured − model, in ``unit``) beneath on the same x axis. Returns (fit, residual)."""
+    grid = getattr(fig, "_fit_grid", None)
+    if grid is None or grid.ncols != columns:
+        grid = fig.add_gridspec(2, columns, height_ratios=(3, 1))
+        fig._fit_grid = grid
+    ax = fig.add_subplot(grid[0, column - 1])
+    res = fig.add_subplot(grid[1, column - 1], sharex=ax)
+    ax.set_ylabel(ylabel)
+    ax.tick_params(labelbottom=False)
+    res.axhline(0.0, color="0.5", lw=0.6)
+    res.set(xlabel=xlabel, ylabel=f"residual [{unit}]")
+    return ax, res

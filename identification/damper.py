@@ -16,6 +16,7 @@ from identification.common import (
     check_fit,
     correlations,
     cycle_frequency,
+    fit_panels,
     nrmse,
 )
 from identification.stage import Prior, Stage
@@ -112,13 +113,13 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     fast = np.abs(u) > 0.5 * np.max(np.abs(u))
 
     def plot(fig):
-        ax = fig.add_subplot(1, 1, 1)
+        ax, res = fit_panels(fig, 1, 1, "damper velocity u [m/s]", "damper force F_d [N]", "N")
         for n, (r, (t, _s, _v, F_run, _)) in enumerate(zip(runs, data, strict=True)):
-            ax.plot(motion(fit.params, n, t)[1], F_run, ".", ms=1, label=f"measured, run {r.meta.run}")
+            u_run = motion(fit.params, n, t)[1]
+            (dots,) = ax.plot(u_run, F_run, ".", ms=1, label=f"measured, run {r.meta.run}")
+            res.plot(u_run, F_run - force(fit.params, u_run), ".", ms=1, color=dots.get_color())
         grid = np.linspace(u.min(), u.max(), 400)
         ax.plot(grid, force(fit.params, grid), "k-", label="eq. 7")
-        ax.set_xlabel("damper velocity u [m/s]")
-        ax.set_ylabel("damper force F_d [N]")
         ax.legend()
 
     return StageResult(NAME, values, errors, lmfit.fit_report(fit),

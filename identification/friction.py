@@ -25,6 +25,7 @@ from identification.common import (
     check_fit,
     correlations,
     cycle_frequency,
+    fit_panels,
     nrmse,
 )
 from identification.stage import Prior, Stage
@@ -147,11 +148,10 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
 
     def plot(fig):
         for n, (r, F, F_model, _F_ff, z) in enumerate(fits):
-            ax = fig.add_subplot(1, len(fits), n + 1)
+            ax, res = fit_panels(fig, len(fits), n + 1, "z - ride height [mm]", "load-cell force [N]", "N")
             ax.plot((z - p.ride_height) * 1e3, F, ".", ms=1, label="measured")
             ax.plot((z - p.ride_height) * 1e3, F_model, "-", lw=0.8, label="model")
-            ax.set_xlabel("z - ride height [mm]")
-            ax.set_ylabel("load-cell force [N]")
+            res.plot((z - p.ride_height) * 1e3, F - F_model, ".", ms=1)
             ax.set_title(f"run {r.meta.run} ({cycle_frequency(r, 'z'):.3g} Hz)")
             ax.legend()
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import lmfit
 import numpy as np
 
-from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, nrmse
+from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, fit_panels, nrmse
 from identification.stage import Prior, Stage
 from recordings import catalogue
 from seat.admissible import ceiling
@@ -72,11 +72,10 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
 
     def plot(fig):
         for i, (channel, fit) in enumerate(fits.items()):
-            ax = fig.add_subplot(1, 2, i + 1)
+            ax, res = fit_panels(fig, 2, i + 1, "suspension displacement z [mm]", f"{channel} [mm]", "µm")
             ax.plot(z * 1e3, fit.data * 1e3, ".", ms=1, label="measured")
             ax.plot(z * 1e3, fit.best_fit * 1e3, "-", label="model")
-            ax.set_xlabel("suspension displacement z [mm]")
-            ax.set_ylabel(f"{channel} [mm]")
+            res.plot(z * 1e3, (fit.data - fit.best_fit) * 1e6, ".", ms=1)
             ax.legend()
 
     report = "\n\n".join(f"{channel}:\n{fit.fit_report()}" for channel, fit in fits.items())

@@ -8,7 +8,7 @@ from __future__ import annotations
 import lmfit
 import numpy as np
 
-from identification.common import RecordingSet, StageResult, check_fit, correlations, nrmse
+from identification.common import RecordingSet, StageResult, check_fit, correlations, fit_panels, nrmse
 from identification.stage import Prior, Stage
 from seat.admissible import ceiling
 from seat.forces import throttle_mass_flow
@@ -39,12 +39,11 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     model_all = law(p_as, p_add, values["C"], values["b"])
 
     def plot(fig):
-        ax = fig.add_subplot(1, 1, 1)
+        ax, res = fit_panels(fig, 1, 1, "p_as - p_add [bar]", "mass flow into the reservoir [g/s]", "g/s")
         dp = (p_as - p_add) / 1e5
         ax.plot(dp, -mdot * 1e3, ".", ms=2, label="measured")
         ax.plot(dp, -model_all * 1e3, "-", label="eqs. 17-20")
-        ax.set_xlabel("p_as - p_add [bar]")
-        ax.set_ylabel("mass flow into the reservoir [g/s]")
+        res.plot(dp, -(mdot - model_all) * 1e3, ".", ms=2)
         ax.legend()
 
     subcritical = flowing & (p_add > values["b"] * p_as)

@@ -268,7 +268,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _validate(args: argparse.Namespace) -> int:
     from identification.common import IdentificationError
     from pipeline.identify import identify
+    from pipeline.report import REPORT, SUMMARY
     from pipeline.validate import OUTPUTS, REFINED, run, write
+    from validation.limits import LimitsError
+    from validation.limits import load as load_limits
     from validation.shaker import ValidationError
     from validation.uncertainty import SAMPLES
 
@@ -287,16 +290,20 @@ def _validate(args: argparse.Namespace) -> int:
                 return 2
     try:
         samples = SAMPLES if args.samples is None else args.samples
-        v = run(folder, parameters, samples=samples, campaign=_campaign(args.campaign), refined=not args.no_refine)
-        out = write(v, folder, parameters, args.out, figures=not args.no_figures)
-    except (ValidationError, IdentificationError) as exc:
+        limits = load_limits(args.limits) if args.limits else None
+        v = run(folder, parameters, samples=samples, campaign=_campaign(args.campaign), refined=not args.no_refine,
+                limits=limits)
+        extra = tuple(Path(f) for f in (args.campaign, args.limits) if f)
+        out = write(v, folder, parameters, args.out, figures=not args.no_figures, extra_inputs=extra)
+    except (ValidationError, IdentificationError, LimitsError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     sys.stdout.write(Path(out / "table1.md").read_text(encoding="utf-8"))
     passed = sum(c.passed is True for c in v.checks)
-    print(f"{out}: {', '.join(OUTPUTS)}{', ' + REFINED if v.refinement else ''}, figures/ "
+    print(f"{out}: {', '.join(OUTPUTS)}, {SUMMARY}{', ' + REFINED if v.refinement else ''}, figures/ "
           f"({sum(v.seconds.values()):.1f} s); checks: {passed} passed, {len(v.failed)} failed"
           + (f", {len(v.not_applicable)} not applicable" if v.not_applicable else ""))
+    print(f"the campaign's report: {out.parent / REPORT} (and {out.parent / SUMMARY})")
     for c in v.checks:
         if c.passed is None:
             print(c.line())
@@ -438,6 +445,9 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--campaign", help="campaign file: the reference condition of Table 1, the comparison of "
                      "the loads check, the figures (default: the paper's, recordings/data/campaign_paper.toml)")
     val.add_argument("--no-figures", action="store_true")
+    val.add_argument("--limits", help="the laboratory's acceptance limits for the test sheet: SEAT per input "
+                     "class, the damping test's peak, the coherence below which transmissibility is greyed "
+                     "(validation/limits.py; none set by default)")
     val.add_argument("--no-refine", action="store_true",
                      help="validate the component-identified set as it is (no refinement on the training split)")
     val.set_defaults(func=_cmd_validate)

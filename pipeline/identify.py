@@ -29,6 +29,7 @@ import seat
 from identification import stages as registry
 from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
 from identification.stage import Prior, Stage
+from pipeline.plotting import draw_forked, plt, save
 from recordings import catalogue
 from recordings.folders import FAILED, NEEDS, claimed, keep_previous, staged
 from seat.parameters import NUMERIC, SOURCES, SeatParameters, bouc_wen_comment, toml_string
@@ -188,21 +189,16 @@ def report_md(p: SeatParameters, results: list[StageResult], recordings_dir: Pat
 
 
 def _figures(results: list[StageResult], folder: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    """Each stage's fit (measured against model, the residual beneath) as PNG and SVG."""
     folder.mkdir(parents=True, exist_ok=True)
-    for r in results:
-        if r.plot is None:
-            continue
-        fig = plt.figure(figsize=(12, 4.5))
+
+    def draw(r: StageResult) -> None:
+        fig = plt().figure(figsize=(13, 6), layout="constrained")
         r.plot(fig)
-        fig.suptitle(f"{r.stage}: measured against model")
-        fig.tight_layout()
-        fig.savefig(folder / f"{r.stage}.png", dpi=90)
-        plt.close(fig)
+        fig.suptitle(f"{r.stage}: measured against model, residual (measured − model) beneath")
+        save(fig, folder / f"{r.stage}.png")
+
+    draw_forked([lambda r=r: draw(r) for r in results if r.plot is not None])
 
 
 def _record_failure(exc: IdentificationError, recordings_dir: Path, out: Path, base: SeatParameters | None,

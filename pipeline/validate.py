@@ -19,8 +19,9 @@ from __future__ import annotations
 
 import csv
 import io
+import os
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +30,8 @@ import recordings
 import seat
 from identification.common import IdentificationError, Timer
 from identification.refinement import NotRefinable, Refinement, refine, training_runs
+from pipeline import provenance
+from pipeline import summary as S
 from pipeline.validation_figures import figures
 from recordings import catalogue, manifest
 from recordings.campaign import PAPER, Campaign, from_conditions
@@ -41,6 +44,7 @@ from validation.assumptions import STEP, Assumption, sensitivities
 from validation.damping import Resonance, damping_test
 from validation.exposure import ACTION_VALUE, LIMIT_VALUE, a8, time_to_reach
 from validation.heldout import Errors, band_centres, errors
+from validation.limits import Limits
 from validation.metrics import peak_to_peak, seat_factor
 from validation.shaker import STAGE, RunComparison, ValidationError, compare, resimulated, simulate_run
 from validation.table1 import Condition, conditions, of_reference, rows, to_csv, to_markdown
@@ -72,6 +76,7 @@ class Validation:
     refinement: Refinement | None = None  # None with --no-refine
     errors: list[Errors] = field(default_factory=list)  # the validated model's, per condition, held-out runs
     component_errors: list[Errors] = field(default_factory=list)  # the component-only model's
+    limits: Limits = field(default_factory=Limits)  # the laboratory's acceptance limits (test sheet)
 
     @property
     def model(self) -> str:
@@ -139,14 +144,16 @@ def _campaign_of(runs: list[RunComparison]) -> Campaign:
 
 
 def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign: Campaign | None = None,
-        refined: bool = True) -> Validation:
+        refined: bool = True, limits: Limits | None = None) -> Validation:
     """Validate the parameter file ``parameters`` on the shaker recordings of ``recordings_dir``;
     Table 1, the checks and the figures are those of ``campaign`` (default: the paper's when the
     recordings hold its reference condition, else the campaign the recordings amount to). With
     ``refined`` the parameters are first refined on the training split (run 1 of each excitation
     at the reference condition) and the refined model is the one validated; either way the
-    targets are judged on the runs outside the split."""
+    targets are judged on the runs outside the split. ``limits``: the laboratory's acceptance
+    limits for the test sheet (none set by default)."""
     seconds = {}
+    limits = limits or Limits()
     if not parameters.exists():
         raise ValidationError(STAGE, f"{parameters}: no identified parameter set (make identify)")
     component = seat.load(parameters)
@@ -203,13 +210,14 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     model = "component-only" if refinement is None else "refined"
     found = (vchecks.table1_regression(appendix, ref) + vchecks.held_out(errs, model)
              + (vchecks.refinement(refinement) if refinement else unrefined)
-             + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison))
+             + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison)
+             + vchecks.acceptance(conds, resonances, limits))
     if not table:
         found.append(vchecks.Check.not_applicable("Table 1", f"no shaker runs of the {ref.seat} seat at "
                                                   f"{ref.load:g} kg (the campaign's reference)"))
     found += [vchecks.Check(f"assumption {a.name}", None, a.line()) for a in assumed]
     return Validation(campaign, p, runs, conds, table, appendix, intervals, refused, samples, resonances, found,
-                      seconds, assumed, training, refinement, errs, component_errs)
+                      seconds, assumed, training, refinement, errs, component_errs, limits)
 
 
 # --- what it writes ----------------------------------------------------------------------------
@@ -419,7 +427,7 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
         out += [f"| {r.path.name} | {r.seat} | {r.load:g} | {r.f_measured:.3f} | {r.H_measured:.3f} | "
                 f"{r.f_simulated:.3f} | {r.H_simulated:.3f} |" for r in v.resonances]
     out += ["", "## Figures", ""]
-    for name, caption, _draw in figures(v.campaign, v.conditions):
+    for name, caption, _draw in figures(v.campaign, v.conditions, v.limits.coherence_min):
         out += [f"![{caption}](figures/{name})", ""]
     return "\n".join(out)
 
@@ -447,18 +455,46 @@ def refined_toml(r: Refinement, parameters: Path) -> str:
     return "\n".join(head) + "\n" + dumps(r.refined) + "\n".join(lines) + "\n"
 
 
-def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figures: bool = True) -> Path:
-    """Write the validation's files to ``out`` (via ``<out>.partial``; an earlier one kept as ``.previous``)."""
+def inputs(v: Validation, parameters: Path, extra: tuple[Path, ...] = ()) -> list[Path]:
+    """The files a validation read: its recordings, the parameter file (and its covariance), and
+    ``extra`` (a campaign or limits file)."""
+    paths = {r.path for r in v.runs} | {r.path for r in v.resonances} | {parameters, *extra}
+    covariance = parameters.with_name("covariance.csv")
+    return sorted(paths | ({covariance} if covariance.exists() else set()))
+
+
+def identification_figures(parameters: Path, out: Path) -> list[S.Figure]:
+    """The identification's fit figures beside ``parameters`` (``figures/*.png``), relative to ``out``."""
+    folder = parameters.parent / "figures"
+    caption = "Identification, stage {}: measured against the fitted model, residual (measured − model) beneath"
+    return [S.Figure(os.path.normpath(os.path.relpath(path, out)), caption.format(path.stem))
+            for path in sorted(folder.glob("*.png"))] if folder.is_dir() else []
+
+
+def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figures: bool = True,
+          extra_inputs: tuple[Path, ...] = ()) -> Path:
+    """Write the validation's files to ``out`` (via ``<out>.partial``; an earlier one kept as
+    ``.previous``), then the campaign's report.html and summary.json beside it (:mod:`pipeline.report`)."""
+    from pipeline.report import SUMMARY, publish
+    from pipeline.validation_summary import summarise
+
+    made = provenance.collect(inputs(v, parameters, extra_inputs))
+    summary = summarise(v, parameters, made, " ".join(verdict_md(v)).replace("**", ""))
+    summary = replace(summary, figures=summary.figures + identification_figures(parameters, out)) if figures \
+        else replace(summary, figures=[])
     with staged(out) as tmp:
         texts = {"table1.csv": to_csv(v.table), "table1.md": to_markdown(v.table),
                  "conditions.csv": conditions_csv(v), "checks.txt": "\n".join(c.line() for c in v.checks) + "\n",
                  "report.md": report_md(v, recordings_dir, parameters)}
         for name in OUTPUTS:
             (tmp / name).write_text(texts[name], encoding="utf-8")
+        (tmp / SUMMARY).write_text(S.to_json(summary), encoding="utf-8")
         if v.refinement is not None:
             (tmp / REFINED).write_text(refined_toml(v.refinement, parameters), encoding="utf-8")
         if figures:
             from pipeline.validation_figures import draw_all
 
             draw_all(v, tmp / "figures")
+    optimisation = out.parent / "optimisation"
+    publish(out, optimisation if optimisation.is_dir() else None)
     return out

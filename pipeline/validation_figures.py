@@ -5,82 +5,114 @@ comparison's seats at each of its loads). :func:`figures` lists them, for the re
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import numpy as np
 
+from pipeline.plotting import decades, draw_forked, legend, plt, save
 from recordings.campaign import Campaign, Comparison, Reference
-from seat.parallel import workers
+from recordings.excitation import CLASSES, InputClass
+from validation.limits import COHERENCE_MIN
+from validation.metrics import Transmissibility, coherent_peak, pooled
 from validation.table1 import Condition
 
 F_RANGE = (0.5, 20.0)  # Hz, drawn
 EXCERPT_S = (60.0, 70.0)  # s, the time-series window
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+RESONANCE_HZ = (0.5, 5.0)  # where the seat's resonance is sought for the annotation
 
 
 def _find(conds: list[Condition], seat: str, load: float, exc: str) -> Condition | None:
     return next((c for c in conds if (c.seat, c.load, c.excitation) == (seat, load, exc)), None)
 
 
-def _mean_spectra(c: Condition, which: str):
-    q = [getattr(r, which) for r in c.runs]
-    f = q[0].f
-    return (f, np.mean([x.psd_platform for x in q], axis=0), np.mean([x.psd_seat for x in q], axis=0),
-            np.mean([x.transmissibility.Ha for x in q], axis=0),
-            np.mean([np.abs(x.transmissibility.H1) for x in q], axis=0),
-            np.mean([x.transmissibility.coherence for x in q], axis=0))
+def _pooled(c: Condition, which: str) -> Transmissibility:
+    """The condition's platform → seat transmissibility from its runs' pooled spectra."""
+    return pooled([getattr(r, which).transmissibility for r in c.runs])
 
 
-def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, ...], path: Path) -> None:
-    plt = _plt()
-    fig, axes = plt.subplots(len(excitations), 2, figsize=(12, 10), squeeze=False)
+def _band(ax, excitation: str, classes: dict[str, InputClass]) -> None:
+    """Shade the input class's band (ISO 7096), labelled."""
+    cls = classes.get(excitation)
+    if cls is not None:
+        ax.axvspan(*cls.band, color="0.96", zorder=0,
+                   label=f"{excitation} input band {cls.band[0]:g}-{cls.band[1]:g} Hz")
+
+
+def _psd_panel(ax, t: Transmissibility, simulated: Transmissibility | None, title: str) -> None:
+    m = t.band(*F_RANGE)
+    ax.loglog(t.f[m], t.G_xx[m], "k:", lw=0.8, label="platform")
+    ax.loglog(t.f[m], t.G_yy[m], "-", lw=0.9, label="seat, measured")
+    if simulated is not None:
+        ax.loglog(t.f[m], simulated.G_yy[m], "--", lw=0.9, label="seat, simulated")
+    ax.set(ylabel="PSD [(m/s²)²/Hz]", title=title)
+    decades(ax)
+
+
+def _masked(x: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    return np.where(ok, x, np.nan)
+
+
+def _transmissibility_panel(ax, t: Transmissibility, simulated: Transmissibility | None, coherence_min: float,
+                            title: str) -> None:
+    """Ha and |H1| measured (|H1| with its 95 % random-error band), Ha simulated; log-log; values
+    where the measured coherence is below ``coherence_min`` drawn thin grey; the resonance
+    annotated."""
+    m = t.band(*F_RANGE)
+    f, ok = t.f[m], t.coherence[m] >= coherence_min
+    ha, h1, eps = t.Ha[m], np.abs(t.H1[m]), t.random_error()[m]
+    ax.loglog(f, ha, color="0.75", lw=0.6, label=f"γ² < {coherence_min:g}: not a transfer (greyed)")
+    ax.loglog(f, _masked(ha, ok), "-", color="C0", lw=1.0, label="Ha measured")
+    ax.fill_between(f, _masked(np.clip(h1 * (1 - 2 * eps), 1e-3 * h1, None), ok), _masked(h1 * (1 + 2 * eps), ok),
+                    color="C1", alpha=0.25, lw=0, label=f"|H1| 95 % band ({t.averages} averages)")
+    ax.loglog(f, _masked(h1, ok), ":", color="C1", lw=1.0, label="|H1| measured")
+    if simulated is not None:
+        ax.loglog(f, simulated.Ha[m], color="0.75", lw=0.6, ls="--")
+        ax.loglog(f, _masked(simulated.Ha[m], ok), "--", color="C2", lw=1.0, label="Ha simulated")
+    peak = coherent_peak(t, RESONANCE_HZ, coherence_min)
+    if peak is not None:
+        ax.plot(*peak, "v", color="C0", ms=6)
+        ax.annotate(f"resonance {peak[0]:.2f} Hz, Ha {peak[1]:.2f}", peak, textcoords="offset points",
+                    xytext=(8, 8), fontsize=8)
+    ax.set(ylabel="transmissibility [-]", title=title)
+    decades(ax)
+
+
+def _coherence_panel(ax, parts: list[tuple[str, Transmissibility]], coherence_min: float, title: str) -> None:
+    for (label, t), style in zip(parts, ("-", "--"), strict=False):
+        m = t.band(*F_RANGE)
+        ax.semilogx(t.f[m], t.coherence[m], style, lw=0.9, label=label)
+    ax.axhline(coherence_min, color="C3", lw=0.8, ls="-.", label=f"γ² = {coherence_min:g} (below: greyed)")
+    ax.set(ylabel="coherence γ² [-]", ylim=(0, 1.05), title=title)
+
+
+def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, ...], path: Path,
+         classes: dict[str, InputClass] = CLASSES, coherence_min: float = COHERENCE_MIN) -> None:
+    """The paper's Fig. 7: per excitation the PSDs, the transmissibility and the coherence of the
+    reference condition, from the runs' pooled spectra, measured against simulated."""
+    fig, axes = plt().subplots(len(excitations), 3, figsize=(16, 4.2 * len(excitations)), squeeze=False)
     for row, exc in zip(axes, excitations, strict=True):
         c = _find(conds, reference.seat, reference.load, exc)
         if c is None:
             row[0].set_title(f"{exc}: no runs")
             continue
-        f, g_p, g_s, ha, h1, coh = _mean_spectra(c, "measured")
-        _, _, g_sim, ha_sim, _, _ = _mean_spectra(c, "simulated")
-        m = (f >= F_RANGE[0]) & (f <= F_RANGE[1])
-        row[0].semilogy(f[m], g_p[m], "k:", lw=0.8, label="platform")
-        row[0].semilogy(f[m], g_s[m], "-", lw=0.9, label="seat, measured")
-        row[0].semilogy(f[m], g_sim[m], "--", lw=0.9, label="seat, simulated")
-        row[0].set_ylabel("PSD [(m/s²)²/Hz]")
-        row[0].set_title(f"{exc}: acceleration PSDs (mean of {len(c.runs)} runs)")
-        _legend(row[0])
-        row[1].plot(f[m], ha[m], "-", lw=0.9, label="Ha measured")
-        row[1].plot(f[m], ha_sim[m], "--", lw=0.9, label="Ha simulated")
-        row[1].plot(f[m], h1[m], ":", lw=0.9, label="|H1| measured")
-        row[1].plot(f[m], coh[m], color="0.6", lw=0.7, label="coherence (measured)")
-        row[1].set_yscale("log")
-        _decades(row[0])
-        _decades(row[1])
-        row[1].set_ylabel("transmissibility, coherence [-]")
-        row[1].set_title(f"{exc}: transmissibility")
-        _legend(row[1])
+        t, t_sim = _pooled(c, "measured"), _pooled(c, "simulated")
+        n = f"{len(c.runs)} runs pooled"
+        _psd_panel(row[0], t, t_sim, f"{exc}: acceleration PSDs ({n})")
+        _transmissibility_panel(row[1], t, t_sim, coherence_min, f"{exc}: transmissibility ({n})")
+        _coherence_panel(row[2], [("measured", t)], coherence_min, f"{exc}: coherence, platform → seat")
+        for ax in row:
+            _band(ax, exc, classes)
+            legend(ax, fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     fig.suptitle(f"Fig. 7: {reference.seat} seat, {reference.load:g} kg, measured against simulated")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save(fig, path)
 
 
 def time_series(conds: list[Condition], reference: Reference, excitations: tuple[str, ...], path: Path) -> None:
-    plt = _plt()
-    fig, axes = plt.subplots(len(excitations), 2, figsize=(12, 9), squeeze=False)
+    fig, axes = plt().subplots(len(excitations), 2, figsize=(14, 3.4 * len(excitations)), squeeze=False)
     for row, exc in zip(axes, excitations, strict=True):
         c = _find(conds, reference.seat, reference.load, exc)
         if c is None:
@@ -92,78 +124,68 @@ def time_series(conds: list[Condition], reference: Reference, excitations: tuple
         row[0].plot(r.t[w], r.signals["a_seat_sim"][w], "--", lw=0.8, label="seat, simulated")
         row[0].set_ylabel("acceleration [m/s²]")
         row[0].set_title(f"{exc}, {r.path.name}")
-        _legend(row[0])
+        legend(row[0])
         z, z_sim = r.signals["z"], r.signals["z_sim"]
         row[1].plot(r.t[w], (z[w] - np.mean(z)) * 1e3, lw=0.8, label="measured")
         row[1].plot(r.t[w], (z_sim[w] - np.mean(z_sim)) * 1e3, "--", lw=0.8, label="simulated")
         row[1].set_ylabel("relative displacement - mean [mm]")
-        _legend(row[1])
+        legend(row[1])
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-
-
-DECADES = 6  # a log axis shows this many decades below its largest value (a PSD's floor is noise)
-
-
-def _decades(ax) -> None:
-    """Limit a log axis to DECADES below its top: a floor near 0 would draw tens of empty decades
-    and cost matplotlib seconds of tick layout."""
-    low, high = ax.get_ylim()
-    if high > 0:
-        ax.set_ylim(max(low, high / 10**DECADES), high)
-
-
-def _legend(ax) -> None:
-    """A legend where the axes drew something to label (a condition not run draws nothing)."""
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8)
+    save(fig, path)
 
 
 def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tuple[str, ...], load: float,
-                 path: Path, title: str) -> None:
-    plt = _plt()
-    fig, axes = plt.subplots(len(excitations), 2, figsize=(12, 10), squeeze=False)
+                 path: Path, title: str, coherence_min: float = COHERENCE_MIN) -> None:
+    """Figs. 15-16: the comparison's two seats at one load, measured: PSDs, Ha (greyed where the
+    coherence is below ``coherence_min``) with the comparison's band shaded, and the coherence."""
+    fig, axes = plt().subplots(len(excitations), 3, figsize=(16, 4.2 * len(excitations)), squeeze=False)
     for row, exc in zip(axes, excitations, strict=True):
+        parts = []
         for seat_name, style in ((comparison.baseline, "-"), (comparison.candidate, "--")):
             c = _find(conds, seat_name, load, exc)
             if c is None:
                 continue
-            f, g_p, g_s, ha, _, _ = _mean_spectra(c, "measured")
-            m = (f >= F_RANGE[0]) & (f <= F_RANGE[1])
+            t = _pooled(c, "measured")
+            parts.append((seat_name, t))
+            m = t.band(*F_RANGE)
             if seat_name == comparison.baseline:
-                row[0].semilogy(f[m], g_p[m], "k:", lw=0.8, label="platform")
-            row[0].semilogy(f[m], g_s[m], style, lw=0.9, label=seat_name)
-            row[1].plot(f[m], ha[m], style, lw=0.9, label=seat_name)
-        row[0].set_ylabel("PSD [(m/s²)²/Hz]")
-        row[0].set_title(f"{exc}: measured acceleration PSDs")
-        row[1].set_yscale("log")
-        _decades(row[0])
-        _decades(row[1])
-        row[1].set_ylabel("Ha [-]")
-        row[1].axvline(comparison.band[1], color="0.7", lw=0.7)
-        row[1].set_title(f"{exc}: measured transmissibility")
+                row[0].loglog(t.f[m], t.G_xx[m], "k:", lw=0.8, label="platform")
+            row[0].loglog(t.f[m], t.G_yy[m], style, lw=0.9, label=seat_name)
+            ok = t.coherence[m] >= coherence_min
+            row[1].loglog(t.f[m], t.Ha[m], style, color="0.75", lw=0.6)
+            row[1].loglog(t.f[m], _masked(t.Ha[m], ok), style, lw=1.0, label=f"{seat_name} ({len(c.runs)} runs)")
+        lo, hi = comparison.band
+        row[1].axvspan(lo, hi, color="0.96", zorder=0, label=f"comparison band {lo:g}-{hi:g} Hz (§5.3)")
+        row[0].set(ylabel="PSD [(m/s²)²/Hz]", title=f"{exc}: measured acceleration PSDs")
+        row[1].set(ylabel="Ha [-]", title=f"{exc}: measured transmissibility (grey: γ² < {coherence_min:g})")
+        decades(row[0])
+        decades(row[1])
+        _coherence_panel(row[2], parts, coherence_min, f"{exc}: coherence, platform → seat")
         for ax in row:
-            _legend(ax)
+            legend(ax, fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save(fig, path)
 
 
-def figures(campaign: Campaign, conds: list[Condition] | None = None
+def figures(campaign: Campaign, conds: list[Condition] | None = None, coherence_min: float = COHERENCE_MIN
             ) -> list[tuple[str, str, Callable[[list[Condition], Path], None]]]:
     """(file name, caption, drawing) of every figure ``make validate`` draws for ``campaign``; given
     the conditions recorded, only the comparison's loads at which both of its seats were run."""
     ref, exc = campaign.reference, campaign.excitations
     tag = f"{ref.seat}_{ref.load:g}kg"
     out: list[tuple[str, str, Callable[[list[Condition], Path], None]]] = [
-        (f"fig7_{tag}.png", "Fig. 7", lambda conds, path: fig7(conds, ref, exc, path)),
-        (f"time_series_{tag}.png", "time series", lambda conds, path: time_series(conds, ref, exc, path))]
+        (f"fig7_{tag}.png", f"Fig. 7: the {ref.seat} seat at {ref.load:g} kg, measured against simulated: PSDs, "
+         "transmissibility (Ha and |H1| with its 95 % band, from the runs' pooled spectra; grey where the coherence "
+         f"is below {coherence_min:g}) and coherence",
+         lambda conds, path: fig7(conds, ref, exc, path, campaign.input_classes, coherence_min)),
+        (f"time_series_{tag}.png", f"Time series, {EXCERPT_S[0]:g}-{EXCERPT_S[1]:g} s of each excitation's first run: "
+         "seat acceleration and relative displacement, measured against simulated",
+         lambda conds, path: time_series(conds, ref, exc, path))]
     cmp = campaign.comparison
     if cmp is not None:
         for k, load in enumerate(cmp.loads):
@@ -173,39 +195,16 @@ def figures(campaign: Campaign, conds: list[Condition] | None = None
             title = f"Fig. {15 + k}: {cmp.baseline} against {cmp.candidate}, {load:g} kg"
 
             def draw(conds, path, load=load, title=title):
-                loads_figure(conds, cmp, exc, load, path, title)
+                loads_figure(conds, cmp, exc, load, path, title, coherence_min)
 
-            out.append((f"fig{15 + k}_{load:g}kg.png", f"Fig. {15 + k}", draw))
+            out.append((f"fig{15 + k}_{load:g}kg.png", f"{title}: measured PSDs, transmissibility Ha (grey where the "
+                        f"coherence is below {coherence_min:g}) and coherence", draw))
     return out
 
 
-_PENDING: tuple = ()  # (figures, conditions, folder) for the forked drawing processes
-
-
-def _draw_one(k: int) -> None:
-    figs, conds, folder = _PENDING
-    name, _caption, draw = figs[k]
-    draw(conds, folder / name)
-
-
 def draw_all(v, folder: Path) -> None:
-    """Every figure of :func:`figures` for the validation ``v`` into ``folder``, one process per
-    figure on the cores there are (matplotlib draws in one thread; forked, the children share the
-    recordings' arrays without copying them)."""
-    global _PENDING
+    """Every figure of :func:`figures` for the validation ``v`` into ``folder``, in parallel
+    (:func:`pipeline.plotting.draw_forked`)."""
     folder.mkdir(parents=True, exist_ok=True)
-    figs = figures(v.campaign, v.conditions)
-    n = min(workers(), len(figs))
-    if n < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        for name, _caption, draw in figs:
-            draw(v.conditions, folder / name)
-        return
-    _PENDING = (figs, v.conditions, folder)
-    try:
-        with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("fork")) as pool:
-            list(pool.map(_draw_one, range(len(figs))))
-    except BrokenProcessPool:  # a child killed (out of memory): draw them here, one by one
-        for name, _caption, draw in figs:
-            draw(v.conditions, folder / name)
-    finally:
-        _PENDING = ()
+    figs = figures(v.campaign, v.conditions, v.limits.coherence_min)
+    draw_forked([lambda draw=draw, name=name: draw(v.conditions, folder / name) for name, _caption, draw in figs])

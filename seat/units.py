@@ -76,6 +76,19 @@ UNITS: dict[str, Unit] = {
 }
 
 
+# the unit a report shows a parameter in, by its SI unit (a laboratory's, not the solver's)
+DISPLAY: dict[str, str] = {"m": "mm", "m^2": "cm^2", "m^3": "L", "Pa": "bar", "N/m": "kN/m",
+                           "m^3/(s Pa)": "L/(s bar)"}
+
+
+def display(value: float, si_unit: str) -> tuple[float, str]:
+    """``value`` [``si_unit``] in the unit a report shows it in (:data:`DISPLAY`; else as it is)."""
+    shown = DISPLAY.get(si_unit)
+    if shown is None:
+        return value, si_unit
+    return value / UNITS[shown].factor, shown
+
+
 class UnitError(ValueError):
     """A unit that is not known or does not fit the quantity."""
 

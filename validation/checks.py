@@ -25,6 +25,7 @@ from recordings.campaign import PAPER as PAPER_CAMPAIGN
 from recordings.campaign import Comparison, Reference
 from seat.parameters import UNITS
 from validation.heldout import Errors
+from validation.limits import Limits
 from validation.metrics import band_transmissibility
 from validation.table1 import LOAD, PAPER, SEAT, Condition
 
@@ -32,6 +33,9 @@ SEAT_TOLERANCE = 0.06  # Table 1's simulated SEAT, EM3 and EM6 (the issue asks 1
 TRAVEL_TOLERANCE = 0.25  # Table 1's simulated peak-to-peak travel, EM3 and EM6 (a peak of a random record)
 WNP_TRAVEL_TOLERANCE = 0.10  # the calibrated WNP level on the rig's own realisations
 ISO_10326_RUNS = 3  # runs per condition ISO 10326-1 asks for its repeatability
+SEAT_SOURCE = "issue 5 asks 10 %, tightened to 6 % (docs/validation.md)"
+TRAVEL_TOL_SOURCE = "issue 5 (a peak-to-peak of a random record; docs/validation.md)"
+WNP_SOURCE = "the WNP level's calibration on other realisations (validation/calibration.py)"
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,8 @@ class Check:
     passed: bool | None
     detail: str
     applicable: bool = True
+    limit: str = ""  # the limit the figure is judged against, as printed (e.g. "±6 %"); "" without one
+    source: str = ""  # where the limit comes from (a standard, the paper, an issue, a propagated error)
 
     def __post_init__(self) -> None:
         if self.passed is not None:  # a numpy bool is not False to `is`: every verdict a plain bool
@@ -82,15 +88,18 @@ def table1_regression(appendix_a: dict[str, tuple[float, float]],
         if exc == "WNP":
             out.append(Check("Table 1 WNP travel (level calibrated to it)", abs(e_travel) <= WNP_TRAVEL_TOLERANCE,
                              f"{travel * 1e3:.1f} mm against the paper's {p_travel * 1e3:g} mm, {e_travel:+.1%} "
-                             f"(limit ±{WNP_TRAVEL_TOLERANCE:.0%})"))
+                             f"(limit ±{WNP_TRAVEL_TOLERANCE:.0%})", limit=f"±{WNP_TRAVEL_TOLERANCE:.0%}",
+                             source=WNP_SOURCE))
             out.append(Check("Table 1 WNP SEAT (the assumed spectrum's shape)", None,
                              f"{seat:.3f} against the paper's {p_seat:.3f}, {e_seat:+.1%}"))
             continue
         out.append(Check(f"Table 1 {exc} SEAT, Appendix A seat", abs(e_seat) <= SEAT_TOLERANCE,
-                         f"{seat:.3f} against the paper's {p_seat:.3f}, {e_seat:+.1%} (limit ±{SEAT_TOLERANCE:.0%})"))
+                         f"{seat:.3f} against the paper's {p_seat:.3f}, {e_seat:+.1%} (limit ±{SEAT_TOLERANCE:.0%})",
+                         limit=f"±{SEAT_TOLERANCE:.0%}", source=SEAT_SOURCE))
         out.append(Check(f"Table 1 {exc} travel, Appendix A seat", abs(e_travel) <= TRAVEL_TOLERANCE,
                          f"{travel * 1e3:.1f} mm against the paper's {p_travel * 1e3:g} mm, {e_travel:+.1%} "
-                         f"(limit ±{TRAVEL_TOLERANCE:.0%})"))
+                         f"(limit ±{TRAVEL_TOLERANCE:.0%})", limit=f"±{TRAVEL_TOLERANCE:.0%}",
+                         source=TRAVEL_TOL_SOURCE))
     return out
 
 
@@ -146,14 +155,16 @@ def held_out(errs: list[Errors], model: str) -> list[Check]:
         if not e.held_out:
             continue
         out.append(Check(f"{model} model, travel, {e.label} (held out)", abs(e.travel_error) <= TRAVEL_LIMIT,
-                         f"{e.travel_error:+.2%} (limit ±{TRAVEL_LIMIT:.0%}: {TRAVEL_SOURCE})"))
+                         f"{e.travel_error:+.2%} (limit ±{TRAVEL_LIMIT:.0%}: {TRAVEL_SOURCE})",
+                         limit=f"±{TRAVEL_LIMIT:.0%}", source=TRAVEL_SOURCE))
         if np.isfinite(e.worst_ha):
             coherent = int(np.isfinite(e.ha_errors).sum())
             eps = ha_random_error(e.segments)
             out.append(Check(f"{model} model, |Ha|, {e.label} (held out)", abs(e.worst_ha) <= HA_LIMIT,
                              f"worst of {coherent} coherent 1/3-octave bands {e.worst_ha:+.2%} (limit ±{HA_LIMIT:.0%}: "
                              f"issue 14's; one run's |H| at coherence 0.9 with its {e.segments} Welch averages has a "
-                             f"random error of {eps:.1%}, Bendat & Piersol)"))
+                             f"random error of {eps:.1%}, Bendat & Piersol)", limit=f"±{HA_LIMIT:.0%}",
+                             source="issue 14"))
         else:
             out.append(Check.not_applicable(f"{model} model, |Ha|, {e.label} (held out)",
                                             f"no 1/3-octave band of 0.5-10 Hz has coherence >= {COHERENCE_MIN} "
@@ -167,7 +178,8 @@ def held_out(errs: list[Errors], model: str) -> list[Check]:
                      abs(errors.mean()) <= limit,
                      f"{errors.mean():+.2%} (limit ±{limit:.2%}: issue 14's ±1.5 % at 15 conditions, as twice "
                      f"the standard error of a mean of {len(judged)} errors spread within ISO 10326-1's ±5 %, "
-                     f"2·5 %/√3/√{len(judged)})"))
+                     f"2·5 %/√3/√{len(judged)})", limit=f"±{limit:.2%}",
+                     source=f"issue 14; 2·(ISO 10326-1's 5 %)/√3/√{len(judged)}"))
     above, below, level = sign_counts(judged)
     signed = above + below
     counts = (f"{above} above, {below} below the measurement, {level} level with it (within the standard error "
@@ -175,7 +187,8 @@ def held_out(errs: list[Errors], model: str) -> list[Check]:
     if signed == 0 and len(judged) >= SIGN_TEST_MIN:
         out.append(Check(f"{model} model, sign balance of the held-out SEAT errors", True,
                          f"{counts}: none of the {len(judged)} has a sign the measurement resolves, so none is of "
-                         f"one sign (limit {SIGN_SHARE:.0%}: issue 14's)"))
+                         f"one sign (limit {SIGN_SHARE:.0%}: issue 14's)", limit=f"≤ {SIGN_SHARE:.0%}",
+                         source="issue 14"))
         return out
     if signed < SIGN_TEST_MIN:
         out.append(Check.not_applicable(f"{model} model, sign balance of the held-out SEAT errors",
@@ -185,7 +198,8 @@ def held_out(errs: list[Errors], model: str) -> list[Check]:
     share = max(above, below) / signed
     out.append(Check(f"{model} model, sign balance of the held-out SEAT errors", share <= SIGN_SHARE,
                      f"{counts}; {share:.0%} of the {signed} with a sign on one side (limit {SIGN_SHARE:.0%}: issue "
-                     f"14's; a fair coin exceeds it with probability {_fair_coin_fails(signed):.0%})"))
+                     f"14's; a fair coin exceeds it with probability {_fair_coin_fails(signed):.0%})",
+                     limit=f"≤ {SIGN_SHARE:.0%}", source="issue 14"))
     return out
 
 
@@ -200,12 +214,14 @@ def refinement(r: Refinement) -> list[Check]:
                   f"{UNITS[n]}, moved {r.moved(n):+.1f} σ")
         if prior.source == "assumption":
             out.append(Check(f"refinement, {n} (no stage identifies it): within {MOVE_LIMIT:g} σ of its assumption",
-                             abs(r.moved(n)) <= MOVE_LIMIT, detail + f" (limit ±{MOVE_LIMIT:g} σ: issue 14)"))
+                             abs(r.moved(n)) <= MOVE_LIMIT, detail + f" (limit ±{MOVE_LIMIT:g} σ: issue 14)",
+                             limit=f"±{MOVE_LIMIT:g} σ", source="issue 14"))
         else:
             out.append(Check(f"refinement, {n}: within {MOVE_LIMIT:g} component standard errors",
                              abs(r.moved(n)) <= MOVE_LIMIT,
                              detail + f" (limit ±{MOVE_LIMIT:g} σ: issue 14; beyond it the component test and "
-                             "the shaker disagree, a model structure error)"))
+                             "the shaker disagree, a model structure error)", limit=f"±{MOVE_LIMIT:g} σ",
+                             source="issue 14"))
     for n in r.names:
         if n in r.chosen or r.priors[n].source == "assumption":
             continue
@@ -215,7 +231,8 @@ def refinement(r: Refinement) -> list[Check]:
         out.append(Check(f"refinement, {n}: the shaker runs agree with its component test", abs(delta) <= limit,
                          f"the residual left asks {delta:+.4g} ± {sigma:.3g} {UNITS[n]} of {prior.value:.6g} "
                          f"({prior.source} ±{prior.sigma:.3g}; limit ±{limit:.3g}, {MOVE_LIMIT:g} σ combined: beyond "
-                         "it the model's structure, not the value, is wrong)"))
+                         "it the model's structure, not the value, is wrong)", limit=f"±{limit:.3g} {UNITS[n]}",
+                         source=f"issue 14: {MOVE_LIMIT:g} σ, the step's and the component test's combined"))
     left = [n for n in r.names if n not in r.chosen]
     if left:
         out.append(Check("refinement, left at the component values", None,
@@ -234,7 +251,7 @@ def iso_10326(conds: list[Condition]) -> list[Check]:
         else:
             out.append(Check(f"ISO 10326-1 runs, {name}", a_w.consistent,
                              f"{len(c.runs)} runs, seat a_w {a_w.mean:.3f} m/s², largest deviation {a_w.spread:.1%} "
-                             f"(limit ±5 %, at least {ISO_10326_RUNS} runs)"))
+                             f"(limit ±5 %, at least {ISO_10326_RUNS} runs)", limit="±5 %", source="ISO 10326-1"))
         bad = [f"{r.path.name}: {'; '.join(r.conformance.problems)}" for r in c.runs
                if r.conformance is not None and not r.conformance.ok]
         unknown = [r.path.name for r in c.runs if r.conformance is None]
@@ -245,7 +262,8 @@ def iso_10326(conds: list[Condition]) -> list[Check]:
             continue
         detail = (f"worst PSD deviation {worst:.1%} of the peak (limit 10 %)" if not bad
                   else "; ".join(bad))
-        out.append(Check(f"input class, {name}", not bad, detail))
+        out.append(Check(f"input class, {name}", not bad, detail, limit="10 % of the peak PSD",
+                         source="HVLab's acceptance of a generated input (standards.md §3)"))
     return out
 
 
@@ -276,12 +294,47 @@ def loads(conds: list[Condition], comparison: Comparison | None = PAPER_CAMPAIGN
             gains[m] = 1 - t_m / t_c
             out.append(Check(f"loads, {exc} {m:g} kg: {cand} transmits less below {band[1]:g} Hz",
                              t_m < t_c, f"{band[0]:g}-{band[1]:g} Hz r.m.s. ratio {t_m:.3f} {cand}, "
-                             f"{t_c:.3f} {base} (gain {gains[m]:.1%})"))
+                             f"{t_c:.3f} {base} (gain {gains[m]:.1%})", limit=f"< the {base} seat's",
+                             source="the paper, §5.3"))
         if len(gains) == len(loads_kg) > 1:
             first, last = loads_kg[0], loads_kg[-1]
             out.append(Check(f"loads, {exc}: the larger gain at {last:g} kg", gains[last] > gains[first],
-                             f"{gains[last]:.1%} at {last:g} kg, {gains[first]:.1%} at {first:g} kg"))
+                             f"{gains[last]:.1%} at {last:g} kg, {gains[first]:.1%} at {first:g} kg",
+                             limit=f"> the gain at {first:g} kg", source="the paper, §5.3"))
     return out
 
 
-__all__ = ["LOAD", "Check", "held_out", "iso_10326", "loads", "refinement", "table1_regression"]
+def acceptance(conds: list[Condition], resonances: list, limits: Limits) -> list[Check]:
+    """The test sheet's verdicts against the laboratory's own limits (:mod:`validation.limits`):
+    each condition's measured mean SEAT against its input class's limit, each damping test's
+    measured peak |H1| against the damping limit; what the file does not set is said once."""
+    if not limits.path:
+        return [Check.not_applicable("acceptance against the laboratory's limits", "no limits file given "
+                                     "(LIMITS=file.toml): ISO 7096 leaves the SEAT and damping limits to the "
+                                     "laboratory, so SEAT and the damping peak are reported without a verdict")]
+    source = f"{limits.source} ({limits.path})" if limits.source else limits.path
+    out, unset = [], []
+    for c in conds:
+        limit = limits.seat_limit(c.excitation)
+        if limit is None:
+            unset.append(c.excitation)
+            continue
+        s = c.mean("seat", "measured").mean
+        out.append(Check(f"acceptance, SEAT, {c.seat} {c.load:g} kg {c.excitation}", s <= limit,
+                         f"measured mean SEAT {s:.3f} over {len(c.runs)} runs (limit ≤ {limit:g})",
+                         limit=f"≤ {limit:g}", source=source))
+    if unset:
+        out.append(Check.not_applicable("acceptance, SEAT", f"{limits.path} sets no SEAT limit for "
+                                        f"{', '.join(dict.fromkeys(unset))}"))
+    for r in resonances:
+        if limits.damping_peak is None:
+            continue
+        out.append(Check(f"acceptance, damping test peak, {r.path.name}", r.H_measured <= limits.damping_peak,
+                         f"measured |H1| {r.H_measured:.3f} at {r.f_measured:.2f} Hz (limit ≤ {limits.damping_peak:g})",
+                         limit=f"≤ {limits.damping_peak:g}", source=source))
+    if resonances and limits.damping_peak is None:
+        out.append(Check.not_applicable("acceptance, damping test peak", f"{limits.path} sets no damping limit"))
+    return out
+
+
+__all__ = ["LOAD", "Check", "acceptance", "held_out", "iso_10326", "loads", "refinement", "table1_regression"]

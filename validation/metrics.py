@@ -72,12 +72,19 @@ class Transmissibility:
     G_xx: np.ndarray  # platform PSD [(m/s²)²/Hz]
     G_yy: np.ndarray  # seat PSD [(m/s²)²/Hz]
     G_xy: np.ndarray  # cross-spectrum [(m/s²)²/Hz]
+    averages: int = 1  # Welch segments behind the spectra (summed over the runs when pooled)
 
     @property
     def H1(self) -> np.ndarray:
         """G_xy / G_xx, complex (unbiased for output noise; gives the phase)."""
         with np.errstate(divide="ignore", invalid="ignore"):
             return self.G_xy / self.G_xx
+
+    @property
+    def H2(self) -> np.ndarray:
+        """G_yy / G_yx, complex (unbiased for input noise; |H1| ≤ |H2|, equal at coherence 1)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return self.G_yy / np.conj(self.G_xy)
 
     @property
     def Ha(self) -> np.ndarray:
@@ -95,11 +102,48 @@ class Transmissibility:
         """Mask of the frequencies in [lo, hi] Hz."""
         return (self.f >= lo) & (self.f <= hi)
 
+    def random_error(self) -> np.ndarray:
+        """Normalised random error of |H1| at each frequency, √(1 − γ²)/(|γ| √(2 n_d)) with n_d
+        the averages (Bendat & Piersol, Random Data, ch. 9): its 95 % band is |H1|·(1 ± 2ε)."""
+        g2 = np.clip(self.coherence, 1e-12, 1.0)
+        return np.sqrt(1 - g2) / (np.sqrt(g2) * np.sqrt(2 * self.averages))
+
+
+def coherent_peak(t: Transmissibility, band: tuple[float, float], coherence_min: float) -> tuple[float, float] | None:
+    """(frequency [Hz], Ha) of Ha's largest local maximum in ``band`` among the frequencies where
+    the coherence is at least ``coherence_min``: a maximum with coherent, lower neighbours on both
+    sides (the edge of a coherent stretch is no resonance); None when there is none."""
+    ha = t.Ha
+    ok = t.band(*band) & (t.coherence >= coherence_min) & np.isfinite(ha)
+    inner = np.zeros_like(ok)
+    inner[1:-1] = ok[1:-1] & ok[:-2] & ok[2:] & (ha[1:-1] >= ha[:-2]) & (ha[1:-1] >= ha[2:])
+    if not inner.any():
+        return None
+    k = int(np.argmax(np.where(inner, ha, -np.inf)))
+    return float(t.f[k]), float(ha[k])
+
+
+def pooled(parts: list[Transmissibility]) -> Transmissibility:
+    """The transmissibility of several runs of one condition from their pooled spectra: each
+    run's auto- and cross-spectra averaged with its number of segments as weight (one Welch
+    estimate over every run's segments), so that coherence and H1 are those of all the averages,
+    not means of each run's ratios."""
+    if not parts:
+        raise ValueError("no runs to pool")
+    f = parts[0].f
+    if any(p.f.shape != f.shape or not np.array_equal(p.f, f) for p in parts):
+        raise ValueError("runs of different Welch frequencies cannot be pooled")
+    n = np.array([p.averages for p in parts], dtype=float)
+    w = n / n.sum()
+    return Transmissibility(f, sum(wi * p.G_xx for wi, p in zip(w, parts, strict=True)),
+                            sum(wi * p.G_yy for wi, p in zip(w, parts, strict=True)),
+                            sum(wi * p.G_xy for wi, p in zip(w, parts, strict=True)), int(n.sum()))
+
 
 def transmissibility(platform_acc: np.ndarray, seat_acc: np.ndarray, fs: float) -> Transmissibility:
     """H1, Ha and coherence from Welch spectra with the module's settings (standards §4)."""
     t = spectra(fs, platform_acc, seat_acc)
-    return Transmissibility(t.f, t.density(0), t.density(1), t.density(0, 1))
+    return Transmissibility(t.f, t.density(0), t.density(1), t.density(0, 1), t.X[0].shape[0])
 
 
 def band_transmissibility(platform_acc: np.ndarray, seat_acc: np.ndarray, fs: float,
