@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup test bench coverage fuzz lint clean recordings identify validate view optimise second-plant
+.PHONY: setup browser screenshot test bench coverage fuzz lint clean recordings identify validate view optimise second-plant
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -22,6 +22,17 @@ $(STAMP): requirements.lock
 TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+
+# Debian's chromium, for the test that opens out/report.html in a real browser (the test skips
+# without it outside CI; .ci/run installs it first). Needs root or sudo.
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+browser:
+	@command -v chromium >/dev/null 2>&1 || { $(SUDO) apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends chromium; }
+
+# that browser test, keeping its screenshot of the report's first screen as docs/report.png
+screenshot: $(STAMP) browser
+	SCREENSHOT=$(CURDIR)/docs/report.png $(BIN)/python -m pytest -q tests/test_validation.py -k real_browser
 
 bench: $(STAMP)
 	$(BIN)/python -m bench

@@ -190,7 +190,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
             ax, res = fit_panels(fig, 2, k + 1, "relative displacement z [mm]", "buffer force F_b [N]", "N")
             for r, z, F_b, model in fits:
                 m = near(z)
-                (dots,) = ax.plot(z[m] * 1e3, F_b[m], ".", ms=1, label=f"measured F - F_as - F_d - F_ff, run {r.meta.run}")
+                (dots,) = ax.plot(z[m] * 1e3, F_b[m], ".", ms=1,
+                                  label=f"measured F - F_as - F_d - F_ff, run {r.meta.run}")
                 ax.plot(z[m] * 1e3, model[m], "-", lw=0.8, label=f"eqs. 9-11, run {r.meta.run}")
                 res.plot(z[m] * 1e3, F_b[m] - model[m], ".", ms=1, color=dots.get_color())
             ax.axvline((values["d_d"] if k == 0 else values["d_u"]) * 1e3, color="0.5", lw=0.7, ls="--",

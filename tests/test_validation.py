@@ -58,14 +58,27 @@ def test_table1_regression_on_inputs_the_rig_never_used():
     assert [c.passed for c in off if c.applicable] == [False, True]
 
 
+# a laboratory's acceptance limits as a user writes them (validation/limits.py); WNP left unset
+LIMITS = """source = "the test lab's procedure <QA-7> | rev. \\"B\\""
+coherence_min = 0.8
+[seat]
+EM3 = 1.0
+EM6 = 1.0
+[damping]
+peak = 2.0
+"""
+
+
 @pytest.fixture(scope="module")
 def validated(tmp_path_factory):
-    """The virtual rig's recordings (default seed), validated through the CLI as `make validate` does."""
+    """The virtual rig's recordings (default seed), validated through the CLI as `make validate` does,
+    with a limits file."""
     root = tmp_path_factory.mktemp("validate")
     for _ in record_all(root / "rec", progress=False):
         pass
+    (root / "limits.toml").write_text(LIMITS, encoding="utf-8")
     done = cli("validate", "--recordings", str(root / "rec"), "--identification", str(root / "ident"),
-               "--out", str(root / "val"), "--samples", "5")
+               "--out", str(root / "val"), "--samples", "5", "--limits", str(root / "limits.toml"))
     return root, done
 
 
@@ -80,7 +93,9 @@ def test_validate_succeeds_and_writes_every_output(validated):
                      "fig16_120kg.png"]
     for name in [*OUTPUTS, *(f"figures/{f}" for f in drawn)]:
         assert (val / name).stat().st_size > 0, name
-    assert f"{val}: {', '.join(OUTPUTS)}, {REFINED}, figures/" in done.stdout
+    assert f"{val}: {', '.join(OUTPUTS)}, summary.json, {REFINED}, figures/" in done.stdout
+    for name in ("report.html", "summary.json"):  # the campaign's, beside the validation's folder
+        assert (root / name).stat().st_size > 0, name
     with open(val / "table1.csv", newline="") as fh:
         table = list(csv.DictReader(fh))
     assert tuple(table[0]) == COLUMNS
@@ -194,6 +209,12 @@ def test_bad_inputs_are_one_line_and_exit_2(validated, tmp_path):
               "--out", str(tmp_path / "v3"))
     assert cut.returncode == 2 and cut.stderr.count("\n") == 1 and "shaker_conventional_100kg_EM6_run1" in cut.stderr
     assert not (tmp_path / "v3").exists()
+    (tmp_path / "limits.toml").write_text("[seat]\nEM3 = -1\n", encoding="utf-8")
+    limits = cli("validate", "--recordings", str(root / "rec"), "--parameters", str(root / "ident" / "parameters.toml"),
+                 "--out", str(tmp_path / "v4"), "--limits", str(tmp_path / "limits.toml"))
+    assert limits.returncode == 2 and limits.stderr.count("\n") == 1
+    assert f"{tmp_path / 'limits.toml'}: [seat] EM3 must be a positive number, got -1" in limits.stderr
+    assert not (tmp_path / "v4").exists() and not (tmp_path / "report.html").exists()
 
 
 LAB_CAMPAIGN = """
@@ -348,3 +369,148 @@ def test_a_shaker_run_with_impossible_samples_is_refused_not_published(tmp_path,
     assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
     assert f"{path}: {message}" in done.stderr
     assert not (tmp_path / "val" / "table1.csv").exists()
+
+
+# --- the campaign's report.html and summary.json (issue 15) ------------------------------------
+
+
+def _checks_txt_statuses(val: Path) -> list[str]:
+    """The first word of each line of checks.txt (the human summary), read independently of the JSON."""
+    return [line.split()[0] for line in (val / "checks.txt").read_text(encoding="utf-8").splitlines() if line]
+
+
+def test_summary_json_round_trips_and_agrees_with_the_human_summary(validated):
+    from pipeline import summary as S
+    from seat.parameters import NUMERIC
+
+    root, done = validated
+    assert done.returncode == 0, done.stderr
+    text = (root / "val" / "summary.json").read_text(encoding="utf-8")
+    s = S.from_json(text)
+    assert S.to_json(s) == text  # read back into the schema's objects and written again: the same bytes
+    top = S.read(root / "summary.json")
+    assert top.figures and all(f.file.startswith("val/") or f.file.startswith("ident/") for f in top.figures)
+    assert [f.file.split("/")[-1] for f in top.figures] == [f.file.split("/")[-1] for f in s.figures]
+    # every check, with the status checks.txt prints, and a limit and its source wherever there is a verdict
+    assert [c.status for c in s.checks] == _checks_txt_statuses(root / "val")
+    assert s.counts == {k: [c.status for c in s.checks].count(k) for k in ("pass", "FAIL", "n/a", "report")}
+    judged = [c for c in s.checks if c.status in ("pass", "FAIL")]
+    assert judged and all(c.limit and c.source for c in judged), [c.name for c in judged if not c.limit or not c.source]
+    # every parameter with its SI unit, and its display unit's conversion (1 L/(s bar) = 1e-8 m³/(s Pa))
+    assert [p.name for p in s.parameters] == list(NUMERIC)
+    C = next(p for p in s.parameters if p.name == "C")
+    assert (C.unit, C.display_unit) == ("m^3/(s Pa)", "L/(s bar)")
+    assert float(C.display_value) == pytest.approx(C.value * 1e8, rel=1e-3)
+    assert float(C.display_stderr) == pytest.approx(C.stderr * 1e8, rel=0.05)
+    assumed = [p for p in s.parameters if p.stderr is None]
+    assert assumed and all(p.display_stderr is None and p.source for p in assumed)
+    # each condition's runs are the recordings of that condition (the file names say which)
+    for c in s.conditions:
+        assert len(c.runs) == 3 and all(f"_{c.seat}_{c.load_kg:g}kg_{c.excitation}_run" in r.file for r in c.runs)
+        assert c.seat_measured == pytest.approx(np.mean([r.seat_measured for r in c.runs]), rel=1e-12)
+    # the limits file's verdicts: SEAT against the class's limit where it sets one, n/a where not
+    limits = {"EM3": 1.0, "EM6": 1.0}
+    for c in s.conditions:
+        want = "n/a" if c.excitation not in limits else ("pass" if c.seat_measured <= limits[c.excitation] else "FAIL")
+        assert c.seat_status == want
+    assert [d.status for d in s.damping] == ["pass" if d.peak_measured <= 2.0 else "FAIL" for d in s.damping]
+    assert s.test_sheet.limits_source == 'the test lab\'s procedure <QA-7> | rev. "B"'
+    assert len(s.provenance.inputs) == len(list((root / "rec").glob("shaker_*.mcap"))) + 2 + 3  # + damping, files
+
+
+def test_a_summary_of_another_shape_is_refused_naming_the_field(validated):
+    import json
+
+    from pipeline import summary as S
+
+    root, _ = validated
+    data = json.loads((root / "val" / "summary.json").read_text(encoding="utf-8"))
+    del data["conditions"][0]["seat_limit"]
+    with pytest.raises(S.SummaryError, match=r"conditions\[0\]: missing field 'seat_limit'"):
+        S.from_json(json.dumps(data))
+    data = json.loads((root / "val" / "summary.json").read_text(encoding="utf-8"))
+    data["parameters"][2]["value"] = "big"
+    with pytest.raises(S.SummaryError, match=r"parameters\[2\]\.value: expected a number"):
+        S.from_json(json.dumps(data))
+    with pytest.raises(S.SummaryError, match="not a summary of schema"):
+        S.from_json(json.dumps({"schema": "other/1"}))
+
+
+def _cells(line: str) -> int:
+    """Cells of a Markdown table row: the pipes not escaped by a backslash, less one."""
+    return len([k for k, ch in enumerate(line) if ch == "|" and (k == 0 or line[k - 1] != "\\")]) - 1
+
+
+def test_every_markdown_table_has_as_many_cells_in_each_row_as_in_its_header(validated):
+    root, _ = validated
+    for name in ("val/report.md", "val/table1.md", "ident/report.md"):
+        lines = (root / name).read_text(encoding="utf-8").splitlines()
+        in_fence = False
+        for k, line in enumerate(lines):
+            in_fence ^= line.startswith("```")
+            if not in_fence and line.startswith("|---"):
+                header = _cells(lines[k - 1])
+                assert _cells(line) == header, f"{name}:{k}: delimiter {_cells(line)} cells, header {header}"
+                for row in lines[k + 1:]:
+                    if not row.startswith("|"):
+                        break
+                    assert _cells(row) == header, f"{name}: {row[:80]}"
+
+
+def test_the_report_escapes_every_text_it_shows(validated):
+    from dataclasses import replace
+
+    from pipeline import report
+    from pipeline import summary as S
+
+    root, _ = validated
+    s = S.read(root / "summary.json")
+    hostile = '<script>alert("x")</script> seat "42" C:\\lab & co'
+    s = replace(s, campaign=hostile, checks=[replace(s.checks[0], detail=hostile), *s.checks[1:]])
+    page = report.render(s, root)
+    assert "<script>" not in page
+    assert "&lt;script&gt;alert(&#34;x&#34;)&lt;/script&gt; seat &#34;42&#34; C:\\lab &amp; co" in page
+    # and the limits file's source, with its < > | and quotes, is escaped on the page written
+    written = (root / "report.html").read_text(encoding="utf-8")
+    assert "procedure &lt;QA-7&gt; | rev. &#34;B&#34;" in written
+
+
+def test_the_report_in_a_real_browser(validated):
+    """report.html in headless Chromium: every image decoded, no console error, nothing fetched but
+    the page itself and its inline images, the tables of the expected rows. In CI Chromium must be
+    there (.ci/run installs it); elsewhere the test skips without it. SCREENSHOT=path keeps the
+    first screen (make screenshot: docs/report.png)."""
+    import json
+    import os
+
+    from pipeline import summary as S
+    from tests import browser
+
+    if browser.executable() is None:
+        if os.environ.get("CI"):
+            pytest.fail("CI: no chromium on PATH (.ci/run installs it with `make browser`)")
+        pytest.skip("no chromium on PATH: `make browser` installs Debian's (as root)")
+    root, done = validated
+    assert done.returncode == 0, done.stderr
+    s = S.read(root / "summary.json")
+    with browser.Browser(width=1280, height=1600) as b:
+        page = b.open(root / "report.html")
+        images = json.loads(b.evaluate("JSON.stringify([...document.images].map(i => [i.complete, i.naturalWidth]))"))
+        rows = json.loads(b.evaluate("JSON.stringify(Object.fromEntries([...document.querySelectorAll('table')]"
+                                     ".map(t => [t.id, t.rows.length])))"))
+        b.screenshot(Path(os.environ.get("SCREENSHOT", root / "report.png")))
+    assert page.errors == []
+    assert page.requests[0] == (root / "report.html").resolve().as_uri()
+    assert all(u.startswith("data:image/png;base64,") for u in page.requests[1:])  # nothing from elsewhere
+    figures = [f for f in s.figures if (root / f.file).is_file()]
+    assert len(images) == len(figures) >= 4 + 6  # the validation's 4 and an identification figure per stage
+    assert all(complete and width > 0 for complete, width in images), images
+    shaker = len(list((root / "rec").glob("shaker_*.mcap")))
+    damping = len(list((root / "rec").glob("damping_*.mcap")))
+    checks_txt = len(_checks_txt_statuses(root / "val"))
+    assert rows["conditions"] == 1 + shaker  # a header, then a row per run
+    assert rows["damping"] == 1 + damping
+    assert rows["check-table"] == 1 + checks_txt
+    assert rows["parameter-table"] == 1 + len(seat.parameters.NUMERIC)
+    assert rows["table1"] == 1 + 3
+    assert rows["inputs"] == 1 + shaker + damping + 3  # and the parameter file, its covariance, the limits
