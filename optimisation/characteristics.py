@@ -37,9 +37,13 @@ def damper_forces(p: seat.SeatParameters) -> dict[float, tuple[np.ndarray, np.nd
     return {d: (v, damper_force(v, p.d1, p.d2, p.d3, d)) for d in DELTA_D}
 
 
-def throttle_flows(p: seat.SeatParameters, load: float = 100.0) -> dict[float, tuple[np.ndarray, np.ndarray]]:
-    """C [L/(s bar)] -> (p_as - p_add [Pa], ṁ [kg/s]) with the air spring at its static pressure."""
-    p_as = seat.static_pressure(p, load)
+FIG9C_P_AS = 8e5  # Pa: "a constant pressure in the air-spring of 8 bar" (§5.1, Fig. 9c; taken as absolute)
+
+
+def throttle_flows(p: seat.SeatParameters, p_as: float = FIG9C_P_AS) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+    """C [L/(s bar)] -> (p_as - p_add [Pa], ṁ [kg/s], eqs. 17-20, positive into the air spring) with
+    the air spring held at ``p_as`` and the reservoir's pressure raised from ambient to it (Fig. 9c:
+    8 bar, the reservoir filled at 0.48 bar/min, slow enough to be quasi-static)."""
     p_add = np.linspace(p.p0, p_as, 400)
     return {c: (p_as - p_add, throttle_mass_flow(np.full_like(p_add, p_as), p_add, p.T_w, p.T_w, c * 1e-8, p.b,
                                                   p.rho_norm, p.T_norm, p.r_lam)) for c in C_L_PER_S_BAR}

@@ -372,7 +372,8 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
         finally:
             if client is not None:
                 client.close()
-        out = write(o, args.out, figures=not args.no_figures)
+        given = Path(args.parameters)
+        out = write(o, args.out, figures=not args.no_figures, inputs=(given,) if given.is_file() else ())
     c = o.compromise
     print(f"{len(o.designs)} designs, {o.executor}, sweep {o.seconds['sweep']:.1f} s; maximum compromise w = "
           f"{c.w:.3f}: V_add = {c.x[0] * 1e3:.3f} L, C = {c.x[1] * 1e8:.3f} L/(s bar), delta_d = {c.x[2]:.3f}"
@@ -380,7 +381,10 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     for r in o.table2:
         print(f"  {r['excitation']}: SEAT {r['seat_conv']:.3f} -> {r['seat_mod']:.3f} ({r['seat_gain_pct']:.1f} %), "
               f"travel {r['disp_conv_mm']:.1f} -> {r['disp_mod_mm']:.1f} mm ({r['disp_gain_pct']:.1f} %)")
-    print(f"{out}: designs.csv, poly_optimal.csv, optimum.toml, table2.csv, report.md, figures/")
+    print(f"{out}: designs.csv, poly_optimal.csv, optimum.toml, table2.csv, report.md, summary.json, figures/")
+    report = out.parent / "report.html"
+    print(f"the campaign's report: {report} (its optimisation section added)" if (out.parent / "validation").is_dir()
+          else f"no validation beside {out}: report.html is written by make validate, then extended here")
     return 0
 
 

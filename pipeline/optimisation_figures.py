@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -10,23 +11,18 @@ import seat
 from optimisation import characteristics
 from optimisation.design import BOUNDS, PAPER_OPTIMUM, to_unit
 from optimisation.table2 import DURATION_S, EXCITATIONS, FS, LOAD
+from pipeline.plotting import decades, draw_forked, plt, save
 from recordings import excitation
 from validation.metrics import psd, transmissibility
 
 
 def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return plt()
 
 
 def _save(fig, path: Path) -> None:
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    _plt().close(fig)
+    save(fig, path)
 
 
 def fig9(o, path: Path) -> None:
@@ -39,30 +35,53 @@ def fig9(o, path: Path) -> None:
         ax[1].plot(v, F, label=f"δ_d = {d:g}")
     ax[1].set(xlabel="relative velocity [m/s]", ylabel="damper force F_d [N]", title="(b) 3.2 Hz, ±25 mm")
     for c, (dp, m) in characteristics.throttle_flows(o.base).items():
-        ax[2].plot(dp / 1e5, m * 1e3, label=f"C = {c:g} L/(s bar)")
-    ax[2].set(xlabel="p_as - p_add [bar]", ylabel="mass flow [g/s]", title="(c) throttle")
+        ax[2].plot(dp / 1e5, -m * 1e3, label=f"C = {c:g} L/(s bar)")  # into the reservoir, as identification draws it
+    ax[2].set(xlabel="p_as - p_add [bar]", ylabel="mass flow into the reservoir [g/s]",
+              title=f"(c) throttle, p_as = {characteristics.FIG9C_P_AS / 1e5:g} bar")
     for a in ax:
         a.legend(fontsize=8)
     _save(fig, path)
 
 
+LABELS = {"V_add": ("V_add [L]", 1e3), "C": ("C [L/(s bar)]", 1e8), "delta_d": ("δ_d [-]", 1.0)}
+CRITERIA = (("rms_acc", "r.m.s. seat acceleration [m/s²]", 1.0), ("travel", "peak-to-peak travel [mm]", 1e3))
+
+
 def fig10(o, path: Path) -> None:
-    """Both criteria over V_add × C at the lowest, middle and highest δ_d of the grid."""
-    plt = _plt()
+    """Both criteria over each pair of design variables (V_add–C, δ_d–C, δ_d–V_add, as the paper's
+    Fig. 10), the third at the grid value nearest the optimum; one colour scale per criterion."""
     d = o.designs
-    levels = np.unique(d["delta_d"])
-    picks = [levels[0], levels[len(levels) // 2], levels[-1]]
-    fig, ax = plt.subplots(2, 3, figsize=(15, 8))
-    for col, dd in enumerate(picks):
-        sub = d[np.isclose(d["delta_d"], dd)]
-        V, C = np.unique(sub["V_add"]) * 1e3, np.unique(sub["C"]) * 1e8
-        for row, (name, unit, scale) in enumerate((("rms_acc", "m/s²", 1.0), ("travel", "mm", 1e3))):
-            Z = sub.sort_values(["V_add", "C"])[name].to_numpy().reshape(len(V), len(C)) * scale
-            cs = ax[row, col].contourf(V, C, Z.T, levels=14)
-            fig.colorbar(cs, ax=ax[row, col], label=f"{name} [{unit}]")
-            ax[row, col].set(xlabel="V_add [L]", ylabel="C [L/(s bar)]", title=f"{name}, δ_d = {dd:.3g}")
-    fig.suptitle("Fig. 10: the criteria over the grid of designs (simulated)")
-    _save(fig, path)
+    fig, ax = _plt().subplots(2, 3, figsize=(15, 8.5), layout="constrained")
+    pairs = (("V_add", "C", "delta_d"), ("delta_d", "C", "V_add"), ("delta_d", "V_add", "C"))
+    for row, (name, label, scale) in enumerate(CRITERIA):
+        values = d[name].to_numpy() * scale
+        levels = np.linspace(values.min(), values.max(), 15)
+        for col, (i, j, k) in enumerate(pairs):
+            grid_k = np.unique(d[k])
+            fixed = grid_k[np.argmin(np.abs(grid_k - getattr(o.optimum, k)))]
+            sub = d[np.isclose(d[k], fixed, rtol=1e-9, atol=0.0)].sort_values([i, j])
+            X, Y = np.unique(sub[i]) * LABELS[i][1], np.unique(sub[j]) * LABELS[j][1]
+            Z = sub[name].to_numpy().reshape(len(X), len(Y)) * scale
+            cs = ax[row, col].contourf(X, Y, Z.T, levels=levels)
+            ax[row, col].plot(getattr(o.optimum, i) * LABELS[i][1], getattr(o.optimum, j) * LABELS[j][1], "r*",
+                              ms=11, clip_on=False, zorder=5)
+            ax[row, col].set(xlabel=LABELS[i][0], ylabel=LABELS[j][0],
+                             title=f"{LABELS[k][0].split(' ')[0]} = {fixed * LABELS[k][1]:.3g}")
+        fig.colorbar(cs, ax=ax[row, :], label=label, shrink=0.9)
+    fig.suptitle("Fig. 10: the criteria over the grid of designs (simulated); ★ the optimum")
+    save(fig, path)
+
+
+def _label_weights(ax, points: list[tuple[float, float, float]], spacing: float = 0.05) -> None:
+    """Label each poly-optimal point with its weight, skipping one that would sit within ``spacing``
+    (a fraction of the axes' span) of a point already labelled: several weights share an optimum."""
+    xs, ys = [p[1] for p in points], [p[2] for p in points]
+    span_x, span_y = (max(xs) - min(xs)) or 1.0, (max(ys) - min(ys)) or 1.0
+    placed: list[tuple[float, float]] = []
+    for w, x, y in points:
+        if all(math.hypot((x - a) / span_x, (y - b) / span_y) > spacing for a, b in placed):
+            ax.annotate(f"w = {w:.2f}", (x, y), textcoords="offset points", xytext=(5, 4), fontsize=7)
+            placed.append((x, y))
 
 
 def fig11(o, path: Path) -> None:
@@ -75,6 +94,7 @@ def fig11(o, path: Path) -> None:
     ax[0].plot([p.f1 for p in o.poly_optimal], [p.f2 * 1e3 for p in o.poly_optimal], "o", mfc="none",
                label="poly-optimal (surfaces)")
     ax[0].plot(o.poly_simulated[:, 0], o.poly_simulated[:, 1] * 1e3, "x", label="poly-optimal (simulated)")
+    _label_weights(ax[0], [(p.w, p.f1, p.f2 * 1e3) for p in o.poly_optimal])
     ax[0].plot(o.compromise_simulated[0], o.compromise_simulated[1] * 1e3, "r*", ms=12,
                label=f"maximum compromise w = {o.compromise.w:.2f}")
     ax[0].plot(o.paper_simulated[0], o.paper_simulated[1] * 1e3, "gD", label="paper's optimum (simulated)")
@@ -92,7 +112,7 @@ def fig12(o, path: Path) -> None:
     plt = _plt()
     w, acc, travel, sc = o.compromise.w, o.surfaces["rms_acc"], o.surfaces["travel"], o.scaling
     u_opt = to_unit(o.compromise.x)
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
+    fig, ax = plt.subplots(1, 3, figsize=(15, 5))
     names = ("V_add [L]", "C [L/(s bar)]", "δ_d")
     scale = (1e3, 1e8, 1.0)
     g = np.linspace(-1, 1, 61)
@@ -104,11 +124,15 @@ def fig12(o, path: Path) -> None:
         xi = (BOUNDS[i, 0] + (g + 1) / 2 * (BOUNDS[i, 1] - BOUNDS[i, 0])) * scale[i]
         xj = (BOUNDS[j, 0] + (g + 1) / 2 * (BOUNDS[j, 1] - BOUNDS[j, 0])) * scale[j]
         cs = ax[k].contour(xi, xj, F.T, levels=15)
-        ax[k].clabel(cs, fontsize=7)
-        ax[k].plot(o.compromise.x[i] * scale[i], o.compromise.x[j] * scale[j], "r*", ms=12)
-        ax[k].plot(PAPER_OPTIMUM[i] * scale[i], PAPER_OPTIMUM[j] * scale[j], "gD")
+        ax[k].clabel(cs, cs.levels[::3], fontsize=7, inline_spacing=2)
+        ax[k].plot(o.compromise.x[i] * scale[i], o.compromise.x[j] * scale[j], "r*", ms=12, clip_on=False, zorder=5,
+                   label="ours")
+        ax[k].plot(PAPER_OPTIMUM[i] * scale[i], PAPER_OPTIMUM[j] * scale[j], "gD", clip_on=False, zorder=5,
+                   label="the paper's")
+        ax[k].margins(0.04)
         ax[k].set(xlabel=names[i], ylabel=names[j],
                   title=f"{names[k].split(' ')[0]} = {o.compromise.x[k] * scale[k]:.3g} (w = {w:.2f})")
+    ax[0].legend(fontsize=8, loc="upper left")
     fig.suptitle("Fig. 12: objective (eq. 21) at the weight of maximum compromise; ★ ours, ◆ the paper's optimum")
     _save(fig, path)
 
@@ -128,12 +152,14 @@ def fig13_14(o, path13: Path, path14: Path) -> None:
     for row, (exc, (acc, conv, mod)) in zip(ax, runs.items(), strict=True):
         f, g_p = psd(acc, FS)
         m = (f >= 0.5) & (f <= 20)
-        row[0].semilogy(f[m], g_p[m], "k:", lw=0.8, label="platform")
+        row[0].loglog(f[m], g_p[m], "k:", lw=0.8, label="platform")
         for name, out, style in (("conventional", conv, "-"), ("modified (optimum)", mod, "--")):
             a = out["x_ddot"].to_numpy()
-            row[0].semilogy(f[m], psd(a, FS)[1][m], style, lw=0.9, label=name)
+            row[0].loglog(f[m], psd(a, FS)[1][m], style, lw=0.9, label=name)
             t = transmissibility(acc, a, FS)
-            row[1].plot(t.f[m], t.Ha[m], style, lw=0.9, label=name)
+            row[1].loglog(t.f[m], t.Ha[m], style, lw=0.9, label=name)
+        decades(row[0])
+        decades(row[1])
         row[0].set(ylabel="PSD [(m/s²)²/Hz]", title=f"{exc}: seat acceleration PSD (simulated)")
         row[1].set(ylabel="Ha [-]", title=f"{exc}: transmissibility (simulated)")
         for a in row:
@@ -143,27 +169,29 @@ def fig13_14(o, path13: Path, path14: Path) -> None:
     fig.suptitle("Fig. 13: conventional against modified (the optimum), 100 kg")
     _save(fig, path13)
     fig, ax = plt.subplots(len(EXCITATIONS), 2, figsize=(12, 9))
-    for row, (exc, (_acc, conv, mod)) in zip(ax, runs.items(), strict=True):
+    for row, (exc, (acc, conv, mod)) in zip(ax, runs.items(), strict=True):
         t = conv.index.to_numpy()
         w = (t >= 60) & (t < 70)
+        row[0].plot(t[w], acc[w], "k:", lw=0.6, label="platform")
         for name, out, style in (("conventional", conv, "-"), ("modified", mod, "--")):
             row[0].plot(t[w], out["x_ddot"].to_numpy()[w], style, lw=0.8, label=name)
             z = out["z"].to_numpy()
             row[1].plot(t[w], (z[w] - z.mean()) * 1e3, style, lw=0.8, label=name)
-        row[0].set(ylabel="seat acceleration [m/s²]", title=exc)
+        row[0].set(ylabel="acceleration [m/s²]", title=exc)
         row[1].set(ylabel="relative displacement - mean [mm]")
         for a in row:
             a.legend(fontsize=8)
     for a in ax[-1]:
         a.set_xlabel("time [s]")
-    fig.suptitle("Fig. 14: simulated accelerations and relative displacements, 100 kg")
+    fig.suptitle("Fig. 14: platform and simulated seat accelerations, relative displacements, 100 kg")
     _save(fig, path14)
 
 
 def draw_all(o, folder: Path) -> None:
+    """Figs. 9-14 into ``folder``, in parallel (:func:`pipeline.plotting.draw_forked`)."""
     folder.mkdir(parents=True, exist_ok=True)
-    fig9(o, folder / "fig9_characteristics.png")
-    fig10(o, folder / "fig10_criteria.png")
-    fig11(o, folder / "fig11_poly_optimal.png")
-    fig12(o, folder / "fig12_contours.png")
-    fig13_14(o, folder / "fig13_spectra.png", folder / "fig14_time_series.png")
+    draw_forked([lambda: fig9(o, folder / "fig9_characteristics.png"),
+                 lambda: fig10(o, folder / "fig10_criteria.png"),
+                 lambda: fig11(o, folder / "fig11_poly_optimal.png"),
+                 lambda: fig12(o, folder / "fig12_contours.png"),
+                 lambda: fig13_14(o, folder / "fig13_spectra.png", folder / "fig14_time_series.png")])

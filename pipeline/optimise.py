@@ -28,11 +28,14 @@ from optimisation import table2 as t2
 from optimisation.criteria import evaluate_batch
 from optimisation.design import NAMES, PAPER_OPTIMUM, PAPER_WEIGHT, apply, describe, grid, to_unit
 from optimisation.sweep import frame, on_cluster, serial
+from pipeline import provenance
+from pipeline.rounding import significant
 from recordings import excitation
 from recordings.folders import staged
 from validation.table1 import rows_csv
 
 WEIGHTS = np.linspace(0.0, 1.0, 21)
+OPTIMUM_DIGITS = 4  # significant digits of the optimum's design variables
 
 
 @dataclass
@@ -100,7 +103,10 @@ def run(base: seat.SeatParameters, s: Settings, client=None, progress: bool = Fa
     if feasible.any():
         front[np.flatnonzero(feasible)[pareto.non_dominated(designs.loc[feasible, ["rms_acc", "travel"]].to_numpy())]] \
             = True
-    optimum = apply(base, compromise.x).replace(name=f"optimum w={compromise.w:.3f}")
+    # the optimum to OPTIMUM_DIGITS significant digits: the response surface does not place it better,
+    # and an active bound's 1.5 L is not 0.0014999999999999998 m³
+    x_opt = np.array([significant(v, OPTIMUM_DIGITS) for v in compromise.x])
+    optimum = apply(base, x_opt).replace(name=f"optimum w={compromise.w:.3f}")
     with Timer() as t:
         table = t2.rows(seat.conventional(), optimum)
     seconds["Table 2"] = t.seconds
@@ -195,20 +201,73 @@ FIGURES = ("fig9_characteristics", "fig10_criteria", "fig11_poly_optimal", "fig1
            "fig14_time_series")
 
 
-def write(o: Optimisation, out: Path, figures: bool = True) -> Path:
+SCHEMA = "seat-rig/optimisation/1"  # the optimisation's summary.json (docs/summary.md)
+CAPTIONS = {
+    "fig9_characteristics": "Fig. 9: the modified seat's characteristics: (a) air-spring force over the stroke "
+                            "for V_add, (b) damper force against velocity for δ_d, (c) the throttle's mass flow "
+                            "for C at the paper's upstream pressure",
+    "fig10_criteria": "Fig. 10: both criteria over every pair of design variables, the third at the optimum",
+    "fig11_poly_optimal": "Fig. 11: the poly-optimal points (labelled with their weight w) and the Pareto front "
+                          "of the simulated designs",
+    "fig12_contours": "Fig. 12: the objective's contours at the weight of maximum compromise, with the optimum",
+    "fig13_spectra": "Fig. 13: conventional against optimised seat: acceleration PSDs and transmissibility (log-log)",
+    "fig14_time_series": "Fig. 14: conventional against optimised seat: platform and seat acceleration in time",
+}
+
+
+def summary(o: Optimisation, made: provenance.Provenance) -> dict:
+    """The optimisation's part of the campaign's summary.json (schema :data:`SCHEMA`)."""
+    from optimisation.design import DISPLAY
+
+    x = [getattr(o.optimum, n) for n in NAMES]
+    return {"schema": SCHEMA, "provenance": made.to_dict(), "weight": o.compromise.w, "paper_weight": PAPER_WEIGHT,
+            "optimum": [{"name": n, "value": f"{v * DISPLAY[n][1]:.4g}", "paper": f"{pv * DISPLAY[n][1]:.4g}",
+                         "unit": DISPLAY[n][0], "si": v} for n, v, pv in zip(NAMES, x, PAPER_OPTIMUM, strict=True)],
+            "table2": [{k: (None if v == "" else v) for k, v in r.items()} for r in o.table2],
+            "figures": [{"file": f"figures/{n}.png", "caption": CAPTIONS[n]} for n in FIGURES]}
+
+
+def optimum_toml(o: Optimisation, made: provenance.Provenance) -> str:
+    """optimum.toml: the optimised seat as a parameter file (seat.load reads it) with its provenance."""
+    from seat.parameters import toml_string
+
+    return (f"# The maximum-compromise optimum of `make optimise` (pipeline/optimise.py), w = {o.compromise.w:.4f};\n"
+            f"# design variables to {OPTIMUM_DIGITS} significant digits; SI units throughout.\n"
+            + seat.parameters.dumps(o.optimum)
+            + f"\n[provenance]\npackage = {toml_string(made.package)}\n"
+            f"commit = {toml_string(made.commit or '')}\ndate = {toml_string(made.date)}\n"
+            f"command = {toml_string(made.command)}\ninputs = ["
+            + ", ".join(f"{{ file = {toml_string(i.file)}, sha256 = {toml_string(i.sha256)} }}" for i in made.inputs)
+            + "]\n")
+
+
+def write(o: Optimisation, out: Path, figures: bool = True, inputs: tuple[Path, ...] = ()) -> Path:
+    """The optimisation's files in ``out`` (via ``.partial``; an earlier one kept as ``.previous``),
+    then the campaign's report.html and summary.json again with its section, when a validation's
+    summary is beside ``out`` (:mod:`pipeline.report`)."""
+    import json
+
+    from pipeline.report import SUMMARY, publish
+
+    made = provenance.collect(list(inputs))
     with staged(out) as tmp:
         o.designs.assign(travel_mm=o.designs["travel"] * 1e3, feasible=o.feasible, pareto=o.front).to_csv(
             tmp / "designs.csv", index=False, float_format="%.6g")
         poly = poly_optimal_rows(o)
         (tmp / "poly_optimal.csv").write_text(rows_csv(poly, list(poly[0])), encoding="utf-8")
         (tmp / "table2.csv").write_text(rows_csv(o.table2, t2.COLUMNS), encoding="utf-8")
-        seat.save(o.optimum, tmp / "optimum.toml")
+        (tmp / "optimum.toml").write_text(optimum_toml(o, made), encoding="utf-8")
         seat.load(tmp / "optimum.toml")
         (tmp / "report.md").write_text(report_md(o), encoding="utf-8")
+        (tmp / SUMMARY).write_text(json.dumps(summary(o, made), indent=1, ensure_ascii=False) + "\n",
+                                   encoding="utf-8")
         if figures:
             from pipeline.optimisation_figures import draw_all
 
             draw_all(o, tmp / "figures")
+    validation = out.parent / "validation"
+    if (validation / SUMMARY).is_file():
+        publish(validation, out)
     return out
 
 

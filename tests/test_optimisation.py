@@ -3,6 +3,7 @@ objective and the Pareto filter against cases solved by hand; Table 2's arithmet
 
 from __future__ import annotations
 
+import json
 import tomllib
 from pathlib import Path
 
@@ -131,6 +132,20 @@ def test_make_optimise_small_writes_every_output(tmp_path):
     for name in ("report.md", "poly_optimal.csv", "figures/fig9_characteristics.png", "figures/fig11_poly_optimal.png",
                  "figures/fig12_contours.png", "figures/fig13_spectra.png"):
         assert (out / name).stat().st_size > 0, name
+    # the optimum to 4 significant digits (an active bound is 1.5 L, not 0.0014999999999999998 m³), traced
+    text = (out / "optimum.toml").read_text()
+    table = tomllib.loads(text)
+    for name in ("V_add", "C", "delta_d"):
+        digits = repr(table["parameters"][name]).split("e")[0].replace(".", "").replace("-", "").strip("0")
+        assert len(digits) <= 4, (name, table["parameters"][name])
+    prov = table["provenance"]
+    assert prov["package"].startswith("seat-rig ") and prov["date"].endswith("Z") and "optimise" in prov["command"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["schema"] == "seat-rig/optimisation/1" and len(summary["figures"]) == 6
+    assert [v["name"] for v in summary["optimum"]] == ["V_add", "C", "delta_d"]
+    assert all((out / f["file"]).is_file() and (out / f["file"]).with_suffix(".svg").is_file()
+               for f in summary["figures"])
+    assert "no validation beside" in done.stdout  # report.html is the validation's, extended here
     bad = run_pipeline("optimise", "--grid", "2", "--out", tmp_path / "x")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--grid" in bad.stderr
 
