@@ -18,9 +18,7 @@ result moved to ``<out>.previous``), so nothing in it looks like a complete iden
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import fields
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -29,10 +27,13 @@ import seat
 from identification import stages as registry
 from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
 from identification.stage import Prior, Stage
+from pipeline import provenance
 from pipeline.plotting import draw_forked, plt, save
+from pipeline.rounding import md_cell, md_table, with_stderr
 from recordings import catalogue
 from recordings.folders import FAILED, NEEDS, claimed, keep_previous, staged
-from seat.parameters import NUMERIC, SOURCES, SeatParameters, bouc_wen_comment, toml_string
+from seat.parameters import NUMERIC, SOURCES, UNITS, SeatParameters, bouc_wen_comment, toml_string
+from seat.units import display
 
 
 def not_identified(stages: list[Stage]) -> dict[str, str]:
@@ -86,19 +87,6 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
     return prior.replace(name="identified"), results
 
 
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _version() -> str:
-    try:
-        return metadata.version("seat-rig")
-    except metadata.PackageNotFoundError:
-        text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text(encoding="utf-8")
-        line = next(ln for ln in text.splitlines() if ln.startswith("version"))
-        return line.split("=")[1].strip().strip('"')
-
-
 def characterisation_files(recs: RecordingSet) -> list[str]:
     """The names of the folder's recordings of characterisation kinds (what identification may read)."""
     kinds = catalogue.kinds_for(catalogue.CHARACTERISATION)
@@ -133,9 +121,12 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
     for name in NUMERIC:
         if name not in stage_of:
             lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = {toml_string(sources[name])} }}')
-    lines += ["", "[provenance]", f'package = "seat-rig {_version()}"', "inputs = ["]
-    for path in sorted({path for r in results for path in r.inputs}):
-        lines.append(f'  {{ file = {toml_string(path.name)}, sha256 = "{_sha256(path)}" }},')
+    made = provenance.collect(sorted({path for r in results for path in r.inputs}))
+    lines += ["", "[provenance]", f"package = {toml_string(made.package)}",
+              f"commit = {toml_string(made.commit or '')}  # the checkout's; empty outside git",
+              f"date = {toml_string(made.date)}", f"command = {toml_string(made.command)}", "inputs = ["]
+    for i in made.inputs:
+        lines.append(f"  {{ file = {toml_string(Path(i.file).name)}, sha256 = {toml_string(i.sha256)} }},")
     lines += ["]", "stage_seconds = { " + ", ".join(f"{r.stage} = {r.seconds:.3f}" for r in results) + " }"]
     if characterisation is not None:  # every characterisation recording the folder held, read or not
         lines.append("characterisation = [" + ", ".join(toml_string(n) for n in characterisation) + "]")
@@ -158,33 +149,50 @@ def covariance_csv(results: list[StageResult]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def uncertainty_method(r: StageResult) -> str:
+    """Where a stage's ± comes from: its bootstrap where it has one, else the fit's covariance."""
+    return ("a parametric bootstrap (bias-corrected values, widened standard errors)" if r.samples
+            else "the least-squares fit's covariance")
+
+
 def report_md(p: SeatParameters, results: list[StageResult], recordings_dir: Path) -> str:
-    """The human-readable report: per stage its values, fit quality, notes and lmfit report."""
+    """The human-readable report: per stage its values (in display units, rounded to their standard
+    error, with the SI value beside), fit quality, notes and lmfit's own report."""
     total = sum(r.seconds for r in results)
     out = ["# Identification report", "",
-           f"Recordings: `{recordings_dir}`. Stages in order, {total:.1f} s in all. Values in SI; ± is one "
-           "standard error from the fit's covariance.", ""]
+           f"Recordings: `{recordings_dir}`. Stages in order, {total:.1f} s in all. ± is one standard error: "
+           "from the least-squares fit's covariance, or for a stage with a parametric bootstrap (friction, "
+           "buffers) from the bootstrap, each stage says which. Values are rounded to two significant digits of "
+           "their standard error; the SI column gives them whole (as parameters.toml does).", ""]
     for r in results:
         out += [f"## {r.stage} ({r.seconds:.2f} s)", ""]
         for name, (value, why) in r.not_determined.items():
             shown = getattr(p, name) if value is None else value
-            out.append(f"- **{name} not determined** ({shown:.6g}): {why}")
+            out.append(f"- **{name} not determined** ({shown:.6g}): {md_cell(why)}")
         if r.not_determined:
             out.append("")
         if not r.values:
             continue
-        out += ["| parameter | value | standard error | relative |", "|---|---|---|---|"]
+        rows = []
         for name, value in r.values.items():
             err = r.stderr[name]
-            rel = f"{err / abs(value):.2e}" if value else "–"
-            out.append(f"| {name} | {value:.6g} | {err:.3g} | {rel} |")
+            shown, unit = display(value, UNITS[name])
+            text, text_se = with_stderr(shown, display(err, UNITS[name])[0])
+            rows.append([name, text, text_se or "–", unit, f"{err / abs(value):.1e}" if value else "–",
+                         f"{value:.6g} ± {err:.3g} {UNITS[name]}"])
+        out += [f"± from {uncertainty_method(r)}.", "",
+                *md_table(["parameter", "value", "± (1σ)", "unit", "relative", "SI"], rows)]
         out += ["", "Goodness of fit (NRMSE, relative to the measured range): "
                 + ", ".join(f"{k} {v:.4f}" for k, v in r.goodness.items()) + ".", ""]
         out += [f"- {note}" for note in r.notes]
         if r.notes:
             out.append("")
+        dump = ("lmfit's report of the least-squares fit itself: its values and ± are the fit's, before the "
+                "bootstrap's bias correction and widened errors, so they differ from the table above"
+                if r.samples else "lmfit's report of the fit")
         out += [f"Inputs: {', '.join(path.name for path in r.inputs)}.", "",
-                f"![{r.stage}](figures/{r.stage}.png)", "", "```", r.report.strip(), "```", ""]
+                f"![{r.stage}: measured against model, residual beneath](figures/{r.stage}.png)", "",
+                f"{dump}:", "", "```", r.report.strip(), "```", ""]
     return "\n".join(out)
 
 

@@ -58,8 +58,8 @@ def test_the_95_percent_band_of_H1_covers_the_true_transfer_at_about_95_percent_
     _, h = signal.freqz(b, a, worN=t.f[m], fs=FS)
     eps = t.random_error()[m]
     inside = np.abs(np.abs(t.H1[m]) - np.abs(h)) <= 2 * eps * np.abs(t.H1[m])
-    # a normal approximation's 2σ band: 95.4 % expected; allow the binomial spread of ~600 frequencies
-    # (±3 σ of a proportion, 2.6 %) and the approximation's bias at low coherence
+    # a normal approximation's 2σ band: 95.4 % expected; allow the binomial spread of the 313 frequencies
+    # (±3 σ of a proportion, 3.6 %) and the approximation's bias at low coherence (measured: 94.6 %)
     assert 0.90 <= inside.mean() <= 0.995, inside.mean()
     # the formula itself (Bendat & Piersol): at γ² = 0.9 with 63 averages, √0.1 / (√0.9 · √126)
     assert checks.ha_random_error(63, 0.9) == pytest.approx(math.sqrt(0.1) / (math.sqrt(0.9) * math.sqrt(126)))
@@ -169,3 +169,15 @@ def test_provenance_names_inputs_by_hash_and_takes_a_fixed_date(tmp_path, monkey
     assert p.command == "python -m pipeline validate --out 'o u t'"
     assert p.package.startswith("seat-rig ")
     assert provenance.Provenance.from_dict(p.to_dict()) == p
+
+
+def test_every_field_of_the_summary_schema_is_documented():
+    from dataclasses import fields
+
+    from pipeline import summary as S
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "summary.md").read_text(encoding="utf-8")
+    for cls in (S.Summary, S.TestSheet, S.Parameter, S.Condition, S.Run, S.Damping, S.Check, S.Figure,
+                S.Provenance):
+        for f in fields(cls):
+            assert f"`{f.name}`" in doc, f"{cls.__name__}.{f.name} is not in docs/summary.md"
