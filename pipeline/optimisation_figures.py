@@ -43,7 +43,9 @@ def fig9(o, path: Path) -> None:
     _save(fig, path)
 
 
-LABELS = {"V_add": ("V_add [L]", 1e3), "C": ("C [L/(s bar)]", 1e8), "delta_d": ("δ_d [-]", 1.0)}
+LABELS = {"V_add": ("reservoir volume V_add [L]", 1e3), "C": ("throttle conductance C [L/(s bar)]", 1e8),
+          "delta_d": ("damper reduction ratio δ_d [-]", 1.0)}
+SYMBOLS = {"V_add": ("V_add", "L"), "C": ("C", "L/(s bar)"), "delta_d": ("δ_d", "")}
 CRITERIA = (("rms_acc", "r.m.s. seat acceleration [m/s²]", 1.0), ("travel", "peak-to-peak travel [mm]", 1e3))
 
 
@@ -66,7 +68,7 @@ def fig10(o, path: Path) -> None:
             ax[row, col].plot(getattr(o.optimum, i) * LABELS[i][1], getattr(o.optimum, j) * LABELS[j][1], "r*",
                               ms=11, clip_on=False, zorder=5)
             ax[row, col].set(xlabel=LABELS[i][0], ylabel=LABELS[j][0],
-                             title=f"{LABELS[k][0].split(' ')[0]} = {fixed * LABELS[k][1]:.3g}")
+                             title=f"{SYMBOLS[k][0]} = {fixed * LABELS[k][1]:.3g} {SYMBOLS[k][1]}".strip())
         fig.colorbar(cs, ax=ax[row, :], label=label, shrink=0.9)
     fig.suptitle("Fig. 10: the criteria over the grid of designs (simulated); ★ the optimum")
     save(fig, path)

@@ -32,6 +32,7 @@ from identification.common import IdentificationError, Timer
 from identification.refinement import NotRefinable, Refinement, refine, training_runs
 from pipeline import provenance
 from pipeline import summary as S
+from pipeline.rounding import md_table
 from pipeline.validation_figures import figures
 from recordings import catalogue, manifest
 from recordings.campaign import PAPER, Campaign, from_conditions
@@ -42,7 +43,7 @@ from seat.parameters import UNITS, dumps, toml_string
 from validation import checks as vchecks
 from validation.assumptions import STEP, Assumption, sensitivities
 from validation.damping import Resonance, damping_test
-from validation.exposure import ACTION_VALUE, LIMIT_VALUE, a8, time_to_reach
+from validation.exposure import ACTION_VALUE, LIMIT_VALUE, time_to_reach
 from validation.heldout import Errors, band_centres, errors
 from validation.limits import Limits
 from validation.metrics import peak_to_peak, seat_factor
@@ -260,11 +261,9 @@ def _assumptions_md(assumed: list[Assumption]) -> list[str]:
            f"Values the simulation uses that the recordings did not determine, largest effect first: the change "
            f"of SEAT and travel (first run of each condition at the reference load) when each is moved by "
            f"+{STEP:.0%}.", "",
-           "| parameter | value | source | " + " | ".join(f"{lb}: SEAT, travel" for lb in labels) + " |",
-           "|---|---|---|" + "---|" * len(labels)]
-    for a in assumed:
-        cells = " | ".join(f"{a.effect[lb][0]:+.2%}, {a.effect[lb][1]:+.2%}" for lb in labels)
-        out.append(f"| {a.name} | {a.value:.6g} {UNITS[a.name]} | {a.origin} | {cells} |")
+           *md_table(["parameter", "value", "source", *(f"{lb}: SEAT, travel" for lb in labels)],
+                     [[a.name, f"{a.value:.6g} {UNITS[a.name]}", a.origin,
+                       *(f"{a.effect[lb][0]:+.2%}, {a.effect[lb][1]:+.2%}" for lb in labels)] for a in assumed])]
     return [*out, ""]
 
 
@@ -278,14 +277,16 @@ def refinement_md(r: Refinement) -> list[str]:
            "with measured coherence ≥ 0.9; r.m.s. of those residuals at the component set "
            f"{r.start_rms[0]:.2%} (acceleration), {r.start_rms[1]:.2%} (deflection); at the refined set "
            f"{r.residual_rms[0]:.2%}, {r.residual_rms[1]:.2%}.", "",
-           "| candidate | start | prior σ | prior from | σ from the shaker runs alone (all jointly) | refined | σ | "
-           "moved | decision |", "|---|---|---|---|---|---|---|---|---|"]
+    ]
+    rows = []
     for n in r.names:
         pr = r.priors[n]
-        refined = (f"{getattr(r.refined, n):.6g} | {r.stderr[n]:.3g} | {r.moved(n):+.1f} σ" if n in r.chosen
-                   else "– | – | –")
-        out.append(f"| {n} [{UNITS[n]}] | {pr.value:.6g} | {pr.sigma:.3g} | {pr.source} | "
-                   f"{r.shaker_sigma[n]:.3g} | {refined} | {r.why[n]} |")
+        refined = ([f"{getattr(r.refined, n):.6g}", f"{r.stderr[n]:.3g}", f"{r.moved(n):+.1f} σ"] if n in r.chosen
+                   else ["–", "–", "–"])
+        rows.append([f"{n} [{UNITS[n]}]", f"{pr.value:.6g}", f"{pr.sigma:.3g}", pr.source, f"{r.shaker_sigma[n]:.3g}",
+                     *refined, r.why[n]])
+    out += md_table(["candidate", "start", "prior σ", "prior from", "σ from the shaker runs alone (all jointly)",
+                     "refined", "σ", "moved", "decision"], rows)
     out += ["", "Correlation of the candidates from the shaker runs alone (all jointly):", "",
             "| | " + " | ".join(r.names) + " |", "|---|" + "---|" * len(r.names)]
     out += [f"| {n} | " + " | ".join(f"{x:+.2f}" for x in row) + " |" for n, row in zip(r.names, r.correlation,
@@ -395,22 +396,18 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
     out += ["", *(refinement_md(v.refinement) if v.refinement else []), *held_out_md(v)]
     out += ["## Checks", "", f"The {v.model} model's.", "", "```", *[c.line() for c in v.checks], "```", ""]
     out += _assumptions_md(v.assumptions)
-    out += ["## Every condition", "", "| seat | load [kg] | excitation | runs | SEAT meas | SEAT sim | "
-            "SEAT spectral (meas) | travel meas [mm] | travel sim [mm] | a_wP [m/s²] | a_wS meas | VDV meas "
-            "[m/s^1.75] |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = []
     for c in v.conditions:
         def m(k, which="measured", c=c):
             return c.mean(k, which).mean
-        out.append(f"| {c.seat} | {c.load:g} | {c.excitation} | {len(c.runs)} | {m('seat'):.3f} | "
-                   f"{m('seat', 'simulated'):.3f} | {m('seat_spectral'):.3f} | {m('travel') * 1e3:.1f} | "
-                   f"{m('travel', 'simulated') * 1e3:.1f} | {m('a_w_platform'):.3f} | {m('a_w_seat'):.3f} | "
-                   f"{m('vdv_seat'):.2f} |")
-    out += ["", "## Exposure (Directive 2002/44/EC)", "",
-            "The seat value corrected to the class's intended input (ISO 10326-1: a*_wS = SEAT · a*_wP, "
-            "a*_wP the Wk-weighted r.m.s. of the class's target PSD); A(8) for 8 h a day; the exposure "
-            f"time to the action value ({ACTION_VALUE} m/s²) and the limit value ({LIMIT_VALUE} m/s²).", "",
-            "| seat | load [kg] | class | a*_wP [m/s²] | SEAT (meas) | a*_wS [m/s²] | A(8) [m/s²] | to action | "
-            "to limit |", "|---|---|---|---|---|---|---|---|---|"]
+        rows.append([c.seat, f"{c.load:g}", c.excitation, len(c.runs), f"{m('seat'):.3f}",
+                     f"{m('seat', 'simulated'):.3f}", f"{m('seat_spectral'):.3f}", f"{m('travel') * 1e3:.1f}",
+                     f"{m('travel', 'simulated') * 1e3:.1f}",
+                     f"{m('a_w_platform'):.3f}", f"{m('a_w_seat'):.3f}", f"{m('vdv_seat'):.2f}"])
+    out += ["## Every condition", "",
+            *md_table(["seat", "load [kg]", "excitation", "runs", "SEAT meas", "SEAT sim", "SEAT spectral (meas)",
+                       "travel meas [mm]", "travel sim [mm]", "a_wP [m/s²]", "a_wS meas", "VDV meas [m/s^1.75]"], rows)]
+    exposure = []
     for c in v.conditions:
         classes = v.campaign.input_classes
         if c.excitation not in classes:
@@ -418,14 +415,22 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
         a_wp = intended_a_w(c.excitation, classes)
         s = c.mean("seat", "measured").mean
         a_ws = s * a_wp
-        out.append(f"| {c.seat} | {c.load:g} | {c.excitation} | {a_wp:.3f} | {s:.3f} | {a_ws:.3f} | "
-                   f"{a8(a_ws):.3f} | {_hours(time_to_reach(ACTION_VALUE, a_ws))} | "
-                   f"{_hours(time_to_reach(LIMIT_VALUE, a_ws))} |")
+        exposure.append([c.seat, f"{c.load:g}", c.excitation, f"{a_wp:.3f}", f"{s:.3f}", f"{a_ws:.3f}",
+                         _hours(time_to_reach(ACTION_VALUE, a_ws)),
+                         _hours(time_to_reach(LIMIT_VALUE, a_ws))])
+    out += ["", "## Exposure (Directive 2002/44/EC)", "",
+            "The seat value corrected to the class's intended input (ISO 10326-1: a*_wS = SEAT · a*_wP, "
+            "a*_wP the Wk-weighted r.m.s. of the class's target PSD). For 8 h a day A(8) = a*_wS (k = 1, "
+            "T = 8 h), so it has no column of its own; the exposure times are those after which A(8) reaches "
+            f"the action value ({ACTION_VALUE} m/s²) and the limit value ({LIMIT_VALUE} m/s²).", "",
+            *md_table(["seat", "load [kg]", "class", "a*_wP [m/s²]", "SEAT (meas)", "a*_wS = A(8) for 8 h [m/s²]",
+                       "to action", "to limit"], exposure)]
     if v.resonances:
-        out += ["", "## Damping test (sine sweep)", "", "| recording | seat | load [kg] | f measured [Hz] | "
-                "\\|H1\\| measured | f simulated [Hz] | \\|H1\\| simulated |", "|---|---|---|---|---|---|---|"]
-        out += [f"| {r.path.name} | {r.seat} | {r.load:g} | {r.f_measured:.3f} | {r.H_measured:.3f} | "
-                f"{r.f_simulated:.3f} | {r.H_simulated:.3f} |" for r in v.resonances]
+        out += ["", "## Damping test (sine sweep)", "",
+                *md_table(["recording", "seat", "load [kg]", "f measured [Hz]", "|H1| measured", "f simulated [Hz]",
+                           "|H1| simulated"],
+                          [[r.path.name, r.seat, f"{r.load:g}", f"{r.f_measured:.3f}", f"{r.H_measured:.3f}",
+                            f"{r.f_simulated:.3f}", f"{r.H_simulated:.3f}"] for r in v.resonances])]
     out += ["", "## Figures", ""]
     for name, caption, _draw in figures(v.campaign, v.conditions, v.limits.coherence_min):
         out += [f"![{caption}](figures/{name})", ""]
