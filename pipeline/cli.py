@@ -269,6 +269,7 @@ def _validate(args: argparse.Namespace) -> int:
     from identification.common import IdentificationError
     from pipeline.identify import identify
     from pipeline.report import REPORT, SUMMARY
+    from pipeline.summary import SummaryError
     from pipeline.validate import OUTPUTS, REFINED, run, write
     from validation.limits import LimitsError
     from validation.limits import load as load_limits
@@ -295,7 +296,7 @@ def _validate(args: argparse.Namespace) -> int:
                 limits=limits)
         extra = tuple(Path(f) for f in (args.campaign, args.limits) if f)
         out = write(v, folder, parameters, args.out, figures=not args.no_figures, extra_inputs=extra)
-    except (ValidationError, IdentificationError, LimitsError) as exc:
+    except (ValidationError, IdentificationError, LimitsError, SummaryError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     sys.stdout.write(Path(out / "table1.md").read_text(encoding="utf-8"))
@@ -353,6 +354,7 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     from optimisation.objective import Constraints
     from optimisation.sweep import connect
     from pipeline.optimise import Settings, run, write
+    from pipeline.summary import SummaryError
 
     if args.grid < 3:
         raise seat.ParameterError(f"--grid: {args.grid} values per variable; a cubic surface needs at least 3")
@@ -373,7 +375,11 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
             if client is not None:
                 client.close()
         given = Path(args.parameters)
-        out = write(o, args.out, figures=not args.no_figures, inputs=(given,) if given.is_file() else ())
+        try:
+            out = write(o, args.out, figures=not args.no_figures, inputs=(given,) if given.is_file() else ())
+        except SummaryError as exc:
+            print(f"error: {exc}; {args.out} is written, the campaign's report is not", file=sys.stderr)
+            return 2
     c = o.compromise
     print(f"{len(o.designs)} designs, {o.executor}, sweep {o.seconds['sweep']:.1f} s; maximum compromise w = "
           f"{c.w:.3f}: V_add = {c.x[0] * 1e3:.3f} L, C = {c.x[1] * 1e8:.3f} L/(s bar), delta_d = {c.x[2]:.3f}"

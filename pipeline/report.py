@@ -34,15 +34,28 @@ def _num(x: object) -> str:
     return "–" if x is None else str(x)
 
 
+TABLE2_LABELS = {  # optimisation/table2.COLUMNS as a reader reads them
+    "excitation": "excitation", "seat_conv": "SEAT conv.", "seat_mod": "SEAT optimum",
+    "disp_conv_mm": "travel conv. [mm]", "disp_mod_mm": "travel optimum [mm]", "seat_gain_pct": "SEAT gain [%]",
+    "disp_gain_pct": "travel gain [%]",
+    "paper_seat_conv": "paper: SEAT conv.", "paper_seat_mod": "paper: SEAT mod.",
+    "paper_disp_conv_mm": "paper: travel conv. [mm]", "paper_disp_mod_mm": "paper: travel mod. [mm]",
+    "paper_seat_gain_pct": "paper's printed SEAT gain [%]", "paper_disp_gain_pct": "paper's printed travel gain [%]",
+    "paper_implied_seat_gain_pct": "SEAT gain the paper's values imply [%]",
+    "paper_implied_disp_gain_pct": "travel gain the paper's values imply [%]"}
+
+
 def _inline(folder: Path, figures: list[S.Figure]) -> list[dict[str, str]]:
-    """Each figure's PNG as a data URI (a figure whose file is missing is left out, and said so
-    in its caption's place by the caller's count)."""
+    """Each figure's PNG as a data URI; a figure whose file is missing is shown as its caption and
+    the words "figure missing"."""
     out = []
     for f in figures:
         path = folder / f.file
         if path.is_file():
             data = base64.b64encode(path.read_bytes()).decode("ascii")
             out.append({"src": f"data:image/png;base64,{data}", "caption": f.caption, "file": f.file})
+        else:
+            out.append({"src": None, "caption": f.caption, "file": f.file})
     return out
 
 
@@ -55,7 +68,8 @@ def render(s: S.Summary, folder: Path, optimisation_folder: Path | None = None) 
     if s.optimisation and optimisation_folder is not None:
         optimisation_figures = _inline(optimisation_folder, [S.Figure(**f) for f in s.optimisation["figures"]])
     return env.get_template("report.html.j2").render(s=s, figures=_inline(folder, s.figures), pct=_pct, num=_num,
-                                                     optimisation_figures=optimisation_figures)
+                                                     optimisation_figures=optimisation_figures,
+                                                     table2_label=lambda k: TABLE2_LABELS.get(k, k))
 
 
 def _replace(path: Path, text: str) -> None:
@@ -73,9 +87,7 @@ def publish(validation: Path, optimisation: Path | None = None, target: Path | N
     target = target or validation.parent
     s = S.read(validation / SUMMARY)
     if optimisation is not None and (optimisation / SUMMARY).is_file():
-        import json
-
-        s = replace(s, optimisation=json.loads((optimisation / SUMMARY).read_text(encoding="utf-8")))
+        s = replace(s, optimisation=S.read_optimisation(optimisation / SUMMARY))
     rel = os.path.relpath(validation, target)
     s_top = replace(s, figures=[S.Figure(os.path.normpath(os.path.join(rel, f.file)), f.caption) for f in s.figures])
     if s.optimisation is not None and optimisation is not None:

@@ -8,21 +8,36 @@ import math
 STDERR_DIGITS = 2  # significant digits of a standard error (and so the last digit of its value)
 
 
+MAX_DIGITS = 12  # significant digits a value is never printed beyond, however small its error
+
+
+def _place(x: float, digits: int) -> int:
+    """The decimal exponent of the last of ``digits`` significant digits of ``x`` > 0, after rounding
+    (0.0996 to 2 digits is 0.10: its last digit is at 10⁻², not 10⁻³)."""
+    place = math.floor(math.log10(x)) - (digits - 1)
+    if round(x, -place) >= 10.0 ** (place + digits):
+        place += 1
+    return place
+
+
 def with_stderr(value: float, stderr: float | None, digits: int = STDERR_DIGITS) -> tuple[str, str | None]:
     """(value, stderr) as text: the standard error to ``digits`` significant digits and the value to
-    the same decimal place; scientific notation outside 1e-3 ≤ |value| < 1e6. Without a finite,
-    positive standard error, the value to 6 significant digits and None."""
+    the same decimal place; both in scientific notation, on the exponent of the larger of the two,
+    when that is outside 1e-3 ... 1e6. Without a finite, positive standard error, the value to 6
+    significant digits and None."""
     if not math.isfinite(value):
         return str(value), None
     if stderr is None or not math.isfinite(stderr) or stderr <= 0:
         return f"{value:.6g}", None
-    place = math.floor(math.log10(stderr)) - (digits - 1)  # the decimal exponent of the last digit kept
-    if value != 0 and not 1e-3 <= abs(value) < 1e6:
-        exponent = math.floor(math.log10(abs(value)))
-        mantissa_digits = max(0, exponent - place)
+    place = _place(stderr, digits)
+    top = max(abs(value), 10.0 ** (place + digits - 1))
+    exponent = math.floor(math.log10(top))
+    if exponent - place >= MAX_DIGITS:  # an error far below the value's own precision
+        return f"{value:.{MAX_DIGITS}g}", f"{stderr:.{digits}g}"
+    if not -3 <= exponent < 6:
+        decimals = max(0, exponent - place)
         scale = 10.0**exponent
-        return (f"{value / scale:.{mantissa_digits}f}e{exponent:+03d}",
-                f"{stderr / scale:.{mantissa_digits}f}e{exponent:+03d}")
+        return f"{value / scale:.{decimals}f}e{exponent:+03d}", f"{stderr / scale:.{decimals}f}e{exponent:+03d}"
     if place >= 0:
         return f"{round(value, -place):.0f}", f"{round(stderr, -place):.0f}"
     return f"{value:.{-place}f}", f"{stderr:.{-place}f}"

@@ -210,9 +210,11 @@ def _build(tp, value, where: str):
         _, item = typing.get_args(tp)
         return {k: _build(item, v, f"{where}.{k}") for k, v in value.items()}
     if tp is float:
+        if value is None:  # a NaN or an infinity, written as null
+            return math.nan
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise SummaryError(f"{where}: expected a number, got {value!r}")
-        return float(value)
+        return value  # an int stays an int: written again, the same text
     if tp in (int, str, bool):
         if not isinstance(value, tp) or (tp is int and isinstance(value, bool)):
             raise SummaryError(f"{where}: expected {tp.__name__}, got {value!r}")
@@ -241,7 +243,36 @@ def from_json(text: str, origin: str = "summary.json") -> Summary:
 
 
 def read(path: Path) -> Summary:
-    return from_json(path.read_text(encoding="utf-8"), str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SummaryError(f"{path}: cannot be read ({exc})") from None
+    return from_json(text, str(path))
+
+
+OPTIMISATION_SCHEMA = "seat-rig/optimisation/1"
+OPTIMISATION_KEYS = ("provenance", "weight", "paper_weight", "optimum", "table2", "figures")
+
+
+def read_optimisation(path: Path) -> dict[str, typing.Any]:
+    """An optimisation's summary.json (schema :data:`OPTIMISATION_SCHEMA`), its keys checked."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise SummaryError(f"{path}: not an optimisation summary ({exc})") from None
+    if not isinstance(data, dict) or data.get("schema") != OPTIMISATION_SCHEMA:
+        raise SummaryError(f"{path}: not a summary of schema {OPTIMISATION_SCHEMA!r}")
+    missing = [k for k in OPTIMISATION_KEYS if k not in data]
+    if missing:
+        raise SummaryError(f"{path}: missing field {missing[0]!r}")
+    try:
+        Provenance.from_dict(data["provenance"])
+        figures = [Figure(**f) for f in data["figures"]]
+    except (TypeError, KeyError, AttributeError) as exc:
+        raise SummaryError(f"{path}: a malformed provenance or figures entry ({exc})") from None
+    if not all(isinstance(f.file, str) and isinstance(f.caption, str) for f in figures):
+        raise SummaryError(f"{path}: figures must be {{file, caption}} texts")
+    return data
 
 
 __all__ = ["SCHEMA", "Check", "Condition", "Damping", "Figure", "Input", "Parameter", "Provenance", "Run",

@@ -32,7 +32,7 @@ from identification.common import IdentificationError, Timer
 from identification.refinement import NotRefinable, Refinement, refine, training_runs
 from pipeline import provenance
 from pipeline import summary as S
-from pipeline.rounding import md_table
+from pipeline.rounding import md_cell, md_table
 from pipeline.validation_figures import figures
 from recordings import catalogue, manifest
 from recordings.campaign import PAPER, Campaign, from_conditions
@@ -314,7 +314,7 @@ def held_out_md(v: Validation) -> list[str]:
            r"travel: refined | worst \|Ha\|: component-only | refined |", "|---|---|---|---|---|---|---|---|---|"]
     for e, c in zip(v.errors, v.component_errors, strict=True):
         r = e if both else None
-        out.append(f"| {e.label} | {'held out' if e.held_out else 'training condition'} | {e.runs} | "
+        out.append(f"| {md_cell(e.label)} | {'held out' if e.held_out else 'training condition'} | {e.runs} | "
                    f"{_pct(c.seat_error)} | {_pct(r.seat_error) if r else '–'} | {_pct(c.travel_error)} | "
                    f"{_pct(r.travel_error) if r else '–'} | {_pct(c.worst_ha)} | {_pct(r.worst_ha) if r else '–'} |")
     for name, errs in (("component-only", v.component_errors), ("refined", v.errors if both else [])):

@@ -137,7 +137,8 @@ def time_series(conds: list[Condition], reference: Reference, excitations: tuple
 
 
 def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tuple[str, ...], load: float,
-                 path: Path, title: str, coherence_min: float = COHERENCE_MIN) -> None:
+                 path: Path, title: str, coherence_min: float = COHERENCE_MIN,
+                 classes: dict[str, InputClass] = CLASSES) -> None:
     """Figs. 15-16: the comparison's two seats at one load, measured: PSDs, Ha (greyed where the
     coherence is below ``coherence_min``) with the comparison's band shaded, and the coherence."""
     fig, axes = plt().subplots(len(excitations), 3, figsize=(16, 4.2 * len(excitations)), squeeze=False)
@@ -155,9 +156,18 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
             row[0].loglog(t.f[m], t.G_yy[m], style, lw=0.9, label=seat_name)
             ok = t.coherence[m] >= coherence_min
             row[1].loglog(t.f[m], t.Ha[m], style, color="0.75", lw=0.6)
-            row[1].loglog(t.f[m], _masked(t.Ha[m], ok), style, lw=1.0, label=f"{seat_name} ({len(c.runs)} runs)")
+            (line,) = row[1].loglog(t.f[m], _masked(t.Ha[m], ok), style, lw=1.0,
+                                    label=f"{seat_name} ({len(c.runs)} runs)")
+            peak = coherent_peak(t, RESONANCE_HZ, coherence_min)
+            if peak is not None:
+                row[1].plot(*peak, "v", color=line.get_color(), ms=6)
+                row[1].annotate(f"{peak[0]:.2f} Hz, Ha {peak[1]:.2f}", peak, textcoords="offset points",
+                                xytext=(6, 6), fontsize=7, color=line.get_color())
         lo, hi = comparison.band
-        row[1].axvspan(lo, hi, color="0.96", zorder=0, label=f"comparison band {lo:g}-{hi:g} Hz (§5.3)")
+        row[1].axvline(lo, color="C3", lw=0.7, ls="--")
+        row[1].axvline(hi, color="C3", lw=0.7, ls="--", label=f"comparison band {lo:g}-{hi:g} Hz (§5.3)")
+        for ax in row:
+            _band(ax, exc, classes)
         row[0].set(ylabel="PSD [(m/s²)²/Hz]", title=f"{exc}: measured acceleration PSDs")
         row[1].set(ylabel="Ha [-]", title=f"{exc}: measured transmissibility (grey: γ² < {coherence_min:g})")
         decades(row[0])
@@ -195,7 +205,7 @@ def figures(campaign: Campaign, conds: list[Condition] | None = None, coherence_
             title = f"Fig. {15 + k}: {cmp.baseline} against {cmp.candidate}, {load:g} kg"
 
             def draw(conds, path, load=load, title=title):
-                loads_figure(conds, cmp, exc, load, path, title, coherence_min)
+                loads_figure(conds, cmp, exc, load, path, title, coherence_min, campaign.input_classes)
 
             out.append((f"fig{15 + k}_{load:g}kg.png", f"{title}: measured PSDs, transmissibility Ha (grey where the "
                         f"coherence is below {coherence_min:g}) and coherence", draw))

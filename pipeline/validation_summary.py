@@ -108,7 +108,7 @@ def test_sheet(v) -> S.TestSheet:
     per = [len(c.runs) for c in v.conditions]
     return S.TestSheet(sorted({c.seat for c in v.conditions}), sorted({c.load for c in v.conditions}),
                        list(dict.fromkeys(c.excitation for c in v.conditions)), min(per), first.meta.sample_rate,
-                       float(first.t[-1] - first.t[0]), recorded, _attachment(rec, "rig.toml", "import.txt"),
+                       len(first.t) / first.meta.sample_rate, recorded, _attachment(rec, "rig.toml", "import.txt"),
                        _attachment(rec, "calibration.toml", "import.txt"), v.limits.path or None,
                        v.limits.source or None, v.limits.coherence_min)
 

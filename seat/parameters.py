@@ -298,7 +298,7 @@ def load(path: Path | str) -> SeatParameters:
 def toml_string(text: str) -> str:
     """``text`` as a TOML basic string, quotes, backslashes and control characters escaped (JSON's
     escapes are all TOML's), so that a seat named like ``seat "42" C:/lab`` with a backslash reads back."""
-    return json.dumps(str(text), ensure_ascii=False)
+    return json.dumps(str(text), ensure_ascii=False).replace("\x7f", "\\u007f")  # DEL: JSON leaves it, TOML not
 
 
 def dumps(p: SeatParameters) -> str:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import json
 import os
+import select
 import shutil
 import subprocess
 import tempfile
@@ -71,8 +72,9 @@ class Browser:
     def _read(self) -> dict:
         deadline = time.monotonic() + self.timeout
         while b"\0" not in self._buffer:
-            if time.monotonic() > deadline:
-                raise TimeoutError("chromium did not answer")
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([self._in], [], [], left)[0]:
+                raise TimeoutError(f"chromium did not answer within {self.timeout:g} s")
             chunk = os.read(self._in, 1 << 20)
             if not chunk:
                 raise ConnectionError("chromium closed the DevTools pipe")

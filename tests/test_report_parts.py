@@ -17,7 +17,7 @@ from pipeline.rounding import md_table, significant, with_stderr
 from recordings.spectra import spectra
 from validation import checks
 from validation.limits import COHERENCE_MIN, Limits, LimitsError, load
-from validation.metrics import RunMean, pooled, transmissibility
+from validation.metrics import RunMean, Transmissibility, pooled, transmissibility
 
 FS = 200.0
 
@@ -61,15 +61,25 @@ def test_the_95_percent_band_of_H1_covers_the_true_transfer_at_about_95_percent_
     # a normal approximation's 2σ band: 95.4 % expected; allow the binomial spread of the 313 frequencies
     # (±3 σ of a proportion, 3.6 %) and the approximation's bias at low coherence (measured: 94.6 %)
     assert 0.90 <= inside.mean() <= 0.995, inside.mean()
-    # the formula itself (Bendat & Piersol): at γ² = 0.9 with 63 averages, √0.1 / (√0.9 · √126)
-    assert checks.ha_random_error(63, 0.9) == pytest.approx(math.sqrt(0.1) / (math.sqrt(0.9) * math.sqrt(126)))
+    # the formula itself (Bendat & Piersol): at γ² = 0.9 with 63 averages, √0.1 / (√0.9 · √126); the
+    # band's (Transmissibility.random_error) and the check's (checks.ha_random_error) alike
+    want = math.sqrt(0.1) / (math.sqrt(0.9) * math.sqrt(126))
+    assert checks.ha_random_error(63, 0.9) == pytest.approx(want)
+    one = np.ones(3)
+    t09 = Transmissibility(np.arange(3.0), one, one, np.full(3, math.sqrt(0.9), complex), 63)
+    np.testing.assert_allclose(t09.random_error(), want)
 
 
 @pytest.mark.parametrize(("value", "stderr", "text", "se"), [
     (214710.68967766108, 304.49, "214710", "300"),  # the k_ff: to the tens
     (1.3220126984209279, 2.0764e-4, "1.32201", "0.00021"),
     (0.0419967, 2.1e-6, "0.0419967", "0.0000021"),
-    (817976371.99, 5984390.3, "8.180e+08", "0.060e+08"),
+    (817976371.99, 5984390.3, "8.180e+08", "0.060e+08"),  # by hand: 6.0e6 = 0.060e8, so 8.180e8
+    (1.23456, 0.0996, "1.23", "0.10"),  # the error rounds up a decade: its last digit at 10⁻²
+    (123456, 996, "123500", "1000"),
+    (5e-4, 0.0996, "0.00", "0.10"),  # an error larger than the value sets the notation
+    (-2.5, 0.13, "-2.50", "0.13"),
+    (1.0, 1e-20, "1", "1e-20"),  # no 21 decimals
     (5.0, None, "5", None),
     (5.0, float("nan"), "5", None),
 ])
@@ -181,3 +191,24 @@ def test_every_field_of_the_summary_schema_is_documented():
                 S.Provenance):
         for f in fields(cls):
             assert f"`{f.name}`" in doc, f"{cls.__name__}.{f.name} is not in docs/summary.md"
+
+
+def _second_order(zeta: float, seed: int = 3, seconds: float = 320.0):
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal(int(seconds * FS))
+    w0 = 2 * np.pi * 1.5
+    b, a = signal.bilinear([w0**2], [1, 2 * zeta * w0, w0**2], FS)
+    return x, signal.lfilter(b, a, x) + 0.5 * rng.standard_normal(x.size)
+
+
+def test_the_resonance_is_a_coherent_amplifying_peak_and_ripple_is_none():
+    from validation.metrics import coherent_peak
+
+    x, y = _second_order(0.2)
+    f, ha = coherent_peak(transmissibility(x, y, FS), (0.5, 5.0), 0.8)
+    # a 2nd-order low-pass peaks at f0·√(1 − 2ζ²) with |H| = 1/(2ζ√(1 − ζ²)); Ha adds the output noise,
+    # √(|H|² + σ_n²/σ_x²) with both noises white
+    assert f == pytest.approx(1.5 * math.sqrt(1 - 2 * 0.2**2), abs=0.0625)
+    assert ha == pytest.approx(math.sqrt((1 / (2 * 0.2 * math.sqrt(1 - 0.2**2))) ** 2 + 0.25), rel=0.05)
+    x, y = _second_order(1.0)  # critically damped: |H| ≤ 1 everywhere, the estimate's ripple is no resonance
+    assert coherent_peak(transmissibility(x, y, FS), (0.5, 5.0), 0.8) is None

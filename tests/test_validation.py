@@ -502,8 +502,8 @@ def test_the_report_in_a_real_browser(validated):
     assert page.errors == []
     assert page.requests[0] == (root / "report.html").resolve().as_uri()
     assert all(u.startswith("data:image/png;base64,") for u in page.requests[1:])  # nothing from elsewhere
-    figures = [f for f in s.figures if (root / f.file).is_file()]
-    assert len(images) == len(figures) >= 4 + 6  # the validation's 4 and an identification figure per stage
+    assert all((root / f.file).is_file() for f in s.figures)
+    assert len(images) == len(s.figures) == 4 + 6  # the validation's 4 and an identification figure per stage
     assert all(complete and width > 0 for complete, width in images), images
     shaker = len(list((root / "rec").glob("shaker_*.mcap")))
     damping = len(list((root / "rec").glob("damping_*.mcap")))

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.signal import find_peaks
 
 from recordings.spectra import spectra
 from validation.weighting import WK, Weighting, weight
@@ -109,17 +110,29 @@ class Transmissibility:
         return np.sqrt(1 - g2) / (np.sqrt(g2) * np.sqrt(2 * self.averages))
 
 
+EDGE_BINS = 3  # a resonance needs this many coherent bins on each side (the edge of a coherent stretch is none)
+
+
 def coherent_peak(t: Transmissibility, band: tuple[float, float], coherence_min: float) -> tuple[float, float] | None:
-    """(frequency [Hz], Ha) of Ha's largest local maximum in ``band`` among the frequencies where
-    the coherence is at least ``coherence_min``: a maximum with coherent, lower neighbours on both
-    sides (the edge of a coherent stretch is no resonance); None when there is none."""
+    """(frequency [Hz], Ha) of the seat's resonance in ``band``: the highest peak of Ha among the
+    frequencies where the coherence is at least ``coherence_min`` that amplifies (Ha > 1), has
+    EDGE_BINS coherent bins on either side, and rises above its surroundings (its prominence) by
+    more than the whole width of |H1|'s 95 % random-error band there, 4ε·Ha, so that the ripple
+    of the estimate is not taken for one; None when there is no such peak."""
     ha = t.Ha
-    ok = t.band(*band) & (t.coherence >= coherence_min) & np.isfinite(ha)
-    inner = np.zeros_like(ok)
-    inner[1:-1] = ok[1:-1] & ok[:-2] & ok[2:] & (ha[1:-1] >= ha[:-2]) & (ha[1:-1] >= ha[2:])
-    if not inner.any():
+    ok = (t.coherence >= coherence_min) & np.isfinite(ha)  # the neighbours may lie outside the band
+    inner = ok.copy()
+    for k in range(1, EDGE_BINS + 1):
+        inner[k:] &= ok[:-k]
+        inner[:-k] &= ok[k:]
+        inner[:k] = inner[-k:] = False
+    peaks, props = find_peaks(np.where(ok, ha, 0.0), prominence=0.0)
+    eps = t.random_error()
+    found = [(ha[k], k) for k, prominence in zip(peaks, props["prominences"], strict=True)
+             if inner[k] and band[0] <= t.f[k] <= band[1] and ha[k] > 1.0 and prominence > 4 * eps[k] * ha[k]]
+    if not found:
         return None
-    k = int(np.argmax(np.where(inner, ha, -np.inf)))
+    _, k = max(found)
     return float(t.f[k]), float(ha[k])
 
 

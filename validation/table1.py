@@ -104,7 +104,8 @@ def to_markdown(table: list[dict[str, float | str]]) -> str:
              "travel error [%] | paper: SEAT sim | SEAT meas | travel sim [mm] | travel meas [mm] |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table:
-        lines.append(f"| {r['excitation']} | {r['seat_sim']:.3f} | {r['seat_meas']:.3f} | {r['disp_sim_mm']:.1f} | "
+        name = str(r["excitation"]).replace("|", "\\|")  # a campaign's own excitation may hold one
+        lines.append(f"| {name} | {r['seat_sim']:.3f} | {r['seat_meas']:.3f} | {r['disp_sim_mm']:.1f} | "
                      f"{r['disp_meas_mm']:.1f} | {r['seat_err_pct']:.1f} | {r['disp_err_pct']:.1f} | "
                      f"{_cell(r['paper_seat_sim'], '.3f')} | {_cell(r['paper_seat_meas'], '.3f')} | "
                      f"{_cell(r['paper_disp_sim_mm'], 'g')} | {_cell(r['paper_disp_meas_mm'], 'g')} |")
