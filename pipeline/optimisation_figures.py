@@ -11,7 +11,7 @@ import seat
 from optimisation import characteristics
 from optimisation.design import BOUNDS, PAPER_OPTIMUM, to_unit
 from optimisation.table2 import DURATION_S, EXCITATIONS, FS, LOAD
-from pipeline.plotting import decades, draw_forked, plt, save
+from pipeline.plotting import decades, draw_forked, frequency_axis, plt, save
 from recordings import excitation
 from validation.metrics import psd, transmissibility
 
@@ -160,8 +160,9 @@ def fig13_14(o, path13: Path, path14: Path) -> None:
             row[0].loglog(f[m], psd(a, FS)[1][m], style, lw=0.9, label=name)
             t = transmissibility(acc, a, FS)
             row[1].loglog(t.f[m], t.Ha[m], style, lw=0.9, label=name)
-        decades(row[0])
-        decades(row[1])
+        for a in row:
+            decades(a)
+            frequency_axis(a)
         row[0].set(ylabel="PSD [(m/s²)²/Hz]", title=f"{exc}: seat acceleration PSD (simulated)")
         row[1].set(ylabel="Ha [-]", title=f"{exc}: transmissibility (simulated)")
         for a in row:

@@ -21,6 +21,7 @@ def plt():
     import matplotlib
 
     matplotlib.use("Agg")
+    matplotlib.rcParams["svg.fonttype"] = "none"  # text as text in an SVG: selectable, and 10x faster than paths
     import matplotlib.pyplot as pyplot
 
     return pyplot
@@ -50,9 +51,34 @@ def save(fig, path: Path) -> None:
 def decades(ax) -> None:
     """Limit a log y axis to DECADES below its top: a floor near 0 would draw tens of empty decades
     and cost matplotlib seconds of tick layout."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
+
     low, high = ax.get_ylim()
-    if high > 0:
-        ax.set_ylim(max(low, high / 10**DECADES), high)
+    if high <= 0:
+        return
+    low = max(low, high / 10**DECADES)
+    ax.set_ylim(low, high)
+    span = high / low
+    if span <= 100:  # within two decades the decades alone leave the axis unread: 2 and 5 labelled too
+        ax.yaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+    else:  # decades labelled, the minor ticks not (mathtext is slow); past three decades none at all
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        if span > 1e3:
+            ax.yaxis.set_minor_locator(NullLocator())
+
+
+FREQUENCY_TICKS = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0)  # Hz, labelled on a log frequency axis
+
+
+def frequency_axis(ax) -> None:
+    """A log frequency axis labelled at 0.5, 1, 2, 5, 10, 20 Hz in plain numbers (not 10ⁿ)."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(FixedLocator(FREQUENCY_TICKS))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
 
 
 def legend(ax, **kw) -> None:

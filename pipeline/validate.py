@@ -408,11 +408,12 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
             *md_table(["seat", "load [kg]", "excitation", "runs", "SEAT meas", "SEAT sim", "SEAT spectral (meas)",
                        "travel meas [mm]", "travel sim [mm]", "a_wP [m/s²]", "a_wS meas", "VDV meas [m/s^1.75]"], rows)]
     exposure = []
+    classes = v.campaign.input_classes
+    intended = {exc: intended_a_w(exc, classes) for exc in {c.excitation for c in v.conditions} if exc in classes}
     for c in v.conditions:
-        classes = v.campaign.input_classes
         if c.excitation not in classes:
             continue
-        a_wp = intended_a_w(c.excitation, classes)
+        a_wp = intended[c.excitation]
         s = c.mean("seat", "measured").mean
         a_ws = s * a_wp
         exposure.append([c.seat, f"{c.load:g}", c.excitation, f"{a_wp:.3f}", f"{s:.3f}", f"{a_ws:.3f}",

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.plotting import decades, draw_forked, legend, plt, save
+from pipeline.plotting import decades, draw_forked, frequency_axis, legend, plt, save
 from recordings.campaign import Campaign, Comparison, Reference
 from recordings.excitation import CLASSES, InputClass
 from validation.limits import COHERENCE_MIN
@@ -20,6 +20,19 @@ from validation.table1 import Condition
 F_RANGE = (0.5, 20.0)  # Hz, drawn
 EXCERPT_S = (60.0, 70.0)  # s, the time-series window
 RESONANCE_HZ = (0.5, 5.0)  # where the seat's resonance is sought for the annotation
+
+
+def FIGSIZE(rows: int) -> tuple[float, float]:
+    """Inches of a three-panel-per-row figure: the report's page width at 200 dpi, 2600 px."""
+    return 13.0, 3.4 * rows
+
+
+def _margins(fig) -> None:
+    """Fixed margins for the three-panel rows (FIGSIZE): tight_layout would measure every label
+    again, a whole draw of the figure (1.7 s of its 7)."""
+    rows = len(fig.axes) // 3 or 1
+    fig.subplots_adjust(left=0.07, right=0.99, bottom=0.06 * 3 / rows, top=1 - 0.075 * 3 / rows, wspace=0.3,
+                        hspace=0.38)
 
 
 def _find(conds: list[Condition], seat: str, load: float, exc: str) -> Condition | None:
@@ -32,11 +45,10 @@ def _pooled(c: Condition, which: str) -> Transmissibility:
 
 
 def _band(ax, excitation: str, classes: dict[str, InputClass]) -> None:
-    """Shade the input class's band (ISO 7096), labelled."""
+    """Shade the input class's band (ISO 7096)."""
     cls = classes.get(excitation)
     if cls is not None:
-        ax.axvspan(*cls.band, color="0.96", zorder=0,
-                   label=f"{excitation} input band {cls.band[0]:g}-{cls.band[1]:g} Hz")
+        ax.axvspan(*cls.band, color="0.95", zorder=0, label=f"input band {cls.band[0]:g}-{cls.band[1]:g} Hz")
 
 
 def _psd_panel(ax, t: Transmissibility, simulated: Transmissibility | None, title: str) -> None:
@@ -73,7 +85,7 @@ def _transmissibility_panel(ax, t: Transmissibility, simulated: Transmissibility
     if peak is not None:
         ax.plot(*peak, "v", color="C0", ms=6)
         ax.annotate(f"resonance {peak[0]:.2f} Hz, Ha {peak[1]:.2f}", peak, textcoords="offset points",
-                    xytext=(8, 8), fontsize=8)
+                    xytext=(8, -14), fontsize=8)
     ax.set(ylabel="transmissibility [-]", title=title)
     decades(ax)
 
@@ -90,7 +102,7 @@ def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, .
          classes: dict[str, InputClass] = CLASSES, coherence_min: float = COHERENCE_MIN) -> None:
     """The paper's Fig. 7: per excitation the PSDs, the transmissibility and the coherence of the
     reference condition, from the runs' pooled spectra, measured against simulated."""
-    fig, axes = plt().subplots(len(excitations), 3, figsize=(16, 4.2 * len(excitations)), squeeze=False)
+    fig, axes = plt().subplots(len(excitations), 3, figsize=FIGSIZE(len(excitations)), squeeze=False)
     for row, exc in zip(axes, excitations, strict=True):
         c = _find(conds, reference.seat, reference.load, exc)
         if c is None:
@@ -98,21 +110,25 @@ def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, .
             continue
         t, t_sim = _pooled(c, "measured"), _pooled(c, "simulated")
         n = f"{len(c.runs)} runs pooled"
-        _psd_panel(row[0], t, t_sim, f"{exc}: acceleration PSDs ({n})")
+        _psd_panel(row[0], t, t_sim, f"{exc}: acceleration PSDs")
         _transmissibility_panel(row[1], t, t_sim, coherence_min, f"{exc}: transmissibility ({n})")
         _coherence_panel(row[2], [("measured", t)], coherence_min, f"{exc}: coherence, platform → seat")
         for ax in row:
             _band(ax, exc, classes)
-            legend(ax, fontsize=7)
+    for ax in axes[0]:  # the same curves in every row: one legend per column
+        legend(ax, fontsize=7)
+    for ax in axes.ravel():
+        frequency_axis(ax)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
-    fig.suptitle(f"Fig. 7: {reference.seat} seat, {reference.load:g} kg, measured against simulated")
-    fig.tight_layout()
+    fig.suptitle(f"Fig. 7: {reference.seat} seat, {reference.load:g} kg, measured against simulated "
+                 "(shaded: the input class's band)")
+    _margins(fig)
     save(fig, path)
 
 
 def time_series(conds: list[Condition], reference: Reference, excitations: tuple[str, ...], path: Path) -> None:
-    fig, axes = plt().subplots(len(excitations), 2, figsize=(14, 3.4 * len(excitations)), squeeze=False)
+    fig, axes = plt().subplots(len(excitations), 2, figsize=(12, 3.0 * len(excitations)), squeeze=False)
     for row, exc in zip(axes, excitations, strict=True):
         c = _find(conds, reference.seat, reference.load, exc)
         if c is None:
@@ -124,12 +140,12 @@ def time_series(conds: list[Condition], reference: Reference, excitations: tuple
         row[0].plot(r.t[w], r.signals["a_seat_sim"][w], "--", lw=0.8, label="seat, simulated")
         row[0].set_ylabel("acceleration [m/s²]")
         row[0].set_title(f"{exc}, {r.path.name}")
-        legend(row[0])
         z, z_sim = r.signals["z"], r.signals["z_sim"]
         row[1].plot(r.t[w], (z[w] - np.mean(z)) * 1e3, lw=0.8, label="measured")
         row[1].plot(r.t[w], (z_sim[w] - np.mean(z_sim)) * 1e3, "--", lw=0.8, label="simulated")
         row[1].set_ylabel("relative displacement - mean [mm]")
-        legend(row[1])
+    for ax in axes[0]:  # the same curves in every row: one legend per column
+        legend(ax)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     fig.tight_layout()
@@ -140,8 +156,9 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
                  path: Path, title: str, coherence_min: float = COHERENCE_MIN,
                  classes: dict[str, InputClass] = CLASSES) -> None:
     """Figs. 15-16: the comparison's two seats at one load, measured: PSDs, Ha (greyed where the
-    coherence is below ``coherence_min``) with the comparison's band shaded, and the coherence."""
-    fig, axes = plt().subplots(len(excitations), 3, figsize=(16, 4.2 * len(excitations)), squeeze=False)
+    coherence is below ``coherence_min``, each seat's resonance marked) with the comparison's band
+    between dashed lines, and the coherence; the input class's band shaded."""
+    fig, axes = plt().subplots(len(excitations), 3, figsize=FIGSIZE(len(excitations)), squeeze=False)
     for row, exc in zip(axes, excitations, strict=True):
         parts = []
         for seat_name, style in ((comparison.baseline, "-"), (comparison.candidate, "--")):
@@ -162,7 +179,7 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
             if peak is not None:
                 row[1].plot(*peak, "v", color=line.get_color(), ms=6)
                 row[1].annotate(f"{peak[0]:.2f} Hz, Ha {peak[1]:.2f}", peak, textcoords="offset points",
-                                xytext=(6, 6), fontsize=7, color=line.get_color())
+                                xytext=(6, -12), fontsize=7, color=line.get_color())
         lo, hi = comparison.band
         row[1].axvline(lo, color="C3", lw=0.7, ls="--")
         row[1].axvline(hi, color="C3", lw=0.7, ls="--", label=f"comparison band {lo:g}-{hi:g} Hz (§5.3)")
@@ -173,12 +190,14 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
         decades(row[0])
         decades(row[1])
         _coherence_panel(row[2], parts, coherence_min, f"{exc}: coherence, platform → seat")
-        for ax in row:
-            legend(ax, fontsize=7)
+    for ax in axes[0]:  # the same curves in every row: one legend per column
+        legend(ax, fontsize=7)
+    for ax in axes.ravel():
+        frequency_axis(ax)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
-    fig.suptitle(title)
-    fig.tight_layout()
+    fig.suptitle(f"{title} (shaded: the input class's band)")
+    _margins(fig)
     save(fig, path)
 
 
