@@ -39,7 +39,7 @@ from recordings.campaign import PAPER, Campaign, from_conditions
 from recordings.excitation import CLASSES, InputClass
 from recordings.folders import staged
 from seat.parallel import thread_map
-from seat.parameters import UNITS, dumps, toml_string
+from seat.parameters import UNITS, dumps, toml_comment, toml_string
 from validation import checks as vchecks
 from validation.assumptions import STEP, Assumption, sensitivities
 from validation.damping import Resonance, damping_test
@@ -448,9 +448,9 @@ def refined_toml(r: Refinement, parameters: Path) -> str:
     for n in r.chosen:
         identified[n] = {"value": getattr(r.refined, n), "stderr": r.stderr[n], "stage": "refinement"}
     not_identified = {k: v for k, v in table.get("not_identified", {}).items() if k not in r.chosen}
-    head = [f"# Refined by `make validate` (identification/refinement.py) from {parameters} on the shaker runs",
-            f"# {', '.join(p.name for p in r.training)}; SI units throughout."]
-    head += [f"# {n}: {r.priors[n].value:.6g} ({r.priors[n].source}) -> {getattr(r.refined, n):.6g} ± "
+    head = [f"# Refined by `make validate` (identification/refinement.py) from {toml_comment(parameters)} on the "
+            f"shaker runs", f"# {toml_comment(', '.join(p.name for p in r.training))}; SI units throughout."]
+    head += [f"# {n}: {r.priors[n].value:.6g} ({toml_comment(r.priors[n].source)}) -> {getattr(r.refined, n):.6g} ± "
              f"{r.stderr[n]:.3g} {UNITS[n]}" for n in r.chosen]
     lines = ["", "[identified]  # value, standard error (1 sigma), stage"]
     lines += [f"{n} = {{ value = {e['value']!r}, stderr = {e['stderr']!r}, stage = {toml_string(str(e['stage']))} }}"

@@ -301,6 +301,13 @@ def toml_string(text: str) -> str:
     return json.dumps(str(text), ensure_ascii=False).replace("\x7f", "\\u007f")  # DEL: JSON leaves it, TOML not
 
 
+def toml_comment(text: str) -> str:
+    """``text`` safe inside a TOML comment: control characters (a line break, DEL), which TOML
+    refuses there, written as their escapes."""
+    return "".join(ch if ch == "\t" or (ord(ch) >= 0x20 and ord(ch) != 0x7F) else ch.encode("unicode_escape").decode()
+                   for ch in str(text))
+
+
 def dumps(p: SeatParameters) -> str:
     """The parameter set as TOML, SI, one commented line per value (round-trips exactly)."""
     lines = ["[seat]", f"name = {toml_string(p.name)}", f"reservoir = {'true' if p.reservoir else 'false'}",

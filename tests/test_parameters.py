@@ -234,3 +234,38 @@ def test_a_seat_name_with_quotes_and_backslashes_round_trips_through_every_write
     table = tomllib.loads(identified.read_text(encoding="utf-8"))
     assert table["seat"]["name"] == name
     assert seat.load(identified).name == name
+
+
+def test_the_hostile_name_round_trips_through_the_refined_and_the_optimum_files_too(tmp_path):
+    """The same name (and a DEL, which JSON's escapes leave as it is but TOML refuses) through the
+    validation's refined file, the optimisation's optimum.toml with its provenance, and a Markdown
+    table: read back, the same text."""
+    import tomllib
+    from types import SimpleNamespace
+
+    from pipeline import provenance
+    from pipeline.identify import parameters_toml
+    from pipeline.optimise import optimum_toml
+    from pipeline.rounding import md_table
+    from pipeline.validate import refined_toml
+
+    name = 'seat "42" C:\\lab\x7f|x'
+    p = seat.modified().replace(name=name)
+    component = tmp_path / "identified.toml"
+    component.write_text(parameters_toml(p, [], stages=[], start=name), encoding="utf-8")
+    prior = SimpleNamespace(value=0.0, source=name, sigma=3.5)
+    r = SimpleNamespace(chosen=["m_sh"], refined=p.replace(m_sh=4.0), stderr={"m_sh": 0.003}, priors={"m_sh": prior},
+                        training=[tmp_path / f"{name}.mcap"])
+    refined = tmp_path / "refined.toml"
+    refined.write_text(refined_toml(r, component), encoding="utf-8")
+    assert seat.load(refined) == p.replace(m_sh=4.0)
+    f = tmp_path / "in.toml"
+    f.write_text("x")
+    made = provenance.collect([f], ["python -m pipeline", "optimise", "--parameters", name])
+    o = SimpleNamespace(compromise=SimpleNamespace(w=0.42), optimum=p)
+    optimum = tmp_path / "optimum.toml"
+    optimum.write_text(optimum_toml(o, made), encoding="utf-8")
+    assert seat.load(optimum) == p
+    assert tomllib.loads(optimum.read_text(encoding="utf-8"))["provenance"]["command"] == made.command
+    row = md_table(["seat"], [[name]])[2]
+    assert row == '| seat "42" C:\\\\lab\x7f\\|x |'
