@@ -514,3 +514,35 @@ def test_the_report_in_a_real_browser(validated):
     assert rows["parameter-table"] == 1 + len(seat.parameters.NUMERIC)
     assert rows["table1"] == 1 + 3
     assert rows["inputs"] == 1 + shaker + damping + 3  # and the parameter file, its covariance, the limits
+
+
+def test_make_optimise_extends_the_campaigns_report_and_a_bad_optimisation_summary_is_refused(validated, tmp_path):
+    """The optimisation's section joins the page when its summary.json is beside the validation
+    (pipeline.report.publish, as `make optimise` calls it); one of another schema is an error
+    naming the file, and the page is not written."""
+    import json
+    import shutil as sh
+    from types import SimpleNamespace
+
+    from pipeline import provenance, report
+    from pipeline import summary as S
+    from pipeline.optimise import FIGURES, summary
+
+    root, _ = validated
+    opt = tmp_path / "optimisation"
+    (opt / "figures").mkdir(parents=True)
+    for name in FIGURES:  # any PNG stands for each figure here
+        sh.copy(root / "val" / "figures" / "fig7_conventional_100kg.png", opt / "figures" / f"{name}.png")
+    p = seat.modified().replace(V_add=1.5e-3, C=1.136e-8, delta_d=3.363)
+    row = {"excitation": "EM3", "seat_conv": 0.799, "seat_mod": 0.619}
+    o = SimpleNamespace(optimum=p, compromise=SimpleNamespace(w=0.42), table2=[row])
+    (opt / "summary.json").write_text(json.dumps(summary(o, provenance.collect([]))), encoding="utf-8")
+    page = report.publish(root / "val", opt, tmp_path).read_text(encoding="utf-8")
+    assert 'id="optimisation"' in page and page.count("<img ") == 4 + 6 + len(FIGURES)
+    assert "<td class=\"num\">1.5</td>" in page and "<td class=\"num\">1.136</td>" in page  # V_add [L], C [L/(s bar)]
+    assert S.read(tmp_path / "summary.json").optimisation["optimum"][0]["name"] == "V_add"
+    (opt / "summary.json").write_text(json.dumps({"schema": "seat-rig/optimisation/1"}), encoding="utf-8")
+    before = (tmp_path / "report.html").read_bytes()
+    with pytest.raises(S.SummaryError, match=r"optimisation/summary.json: missing field 'provenance'"):
+        report.publish(root / "val", opt, tmp_path)
+    assert (tmp_path / "report.html").read_bytes() == before  # the earlier page is kept
