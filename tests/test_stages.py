@@ -43,7 +43,8 @@ def test_a_registered_toy_stage_runs_reports_and_appears_in_the_parameter_file(m
     assert "T_w" not in table["not_identified"] and "A_ef" in table["not_identified"]
     assert table["provenance"]["inputs"][0]["file"] == "geometry.mcap"
     report = (out / "report.md").read_text()
-    assert "## toy (" in report and "read " in report and "| T_w | 301.5 |" in report
+    # shown to two significant digits of its standard error (0.50 K), so to two decimals
+    assert "## toy (" in report and "read " in report and "| T_w | 301.50 | 0.50 | K |" in report
 
 
 @pytest.mark.parametrize(("stage", "message"), [
