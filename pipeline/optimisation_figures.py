@@ -163,6 +163,9 @@ def fig13_14(o, path13: Path, path14: Path) -> None:
         for a in row:
             decades(a)
             frequency_axis(a)
+        band = excitation.CLASSES[exc].band
+        for a in row:
+            a.axvspan(*band, color="0.95", zorder=0, label=f"input band {band[0]:g}-{band[1]:g} Hz")
         row[0].set(ylabel="PSD [(m/s²)²/Hz]", title=f"{exc}: seat acceleration PSD (simulated)")
         row[1].set(ylabel="Ha [-]", title=f"{exc}: transmissibility (simulated)")
         for a in row:
