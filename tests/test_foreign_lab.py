@@ -140,3 +140,24 @@ def test_lab_c_validates_against_its_own_excitation(lab_c):
     assert "report assumption k_ff: " in checks and "(not determined by stage friction)" in checks
     assert "## Assumptions" in (root / "val" / "report.md").read_text()
     assert (root / "val" / "figures" / "fig7_modified_75kg.png").stat().st_size > 0
+
+
+def test_lab_c_gets_a_summary_and_a_report_of_its_own_campaign(lab_c):
+    """The report on a campaign the virtual rig did not design: the lab's own excitation, its
+    import's record of the rig, what its recordings did not determine, the campaign file traced."""
+    import re
+
+    from pipeline import summary as S
+
+    root, _, _ = lab_c
+    s = S.read(root / "summary.json")
+    assert S.to_json(S.read(root / "val" / "summary.json")) == (root / "val" / "summary.json").read_text()
+    assert {c.excitation for c in s.conditions} == {"WNP_C"} and all(c.class_band_hz for c in s.conditions)
+    assert not s.test_sheet.rig.startswith("not stated")  # the import's own record
+    k_ff = next(p for p in s.parameters if p.name == "k_ff")
+    assert k_ff.stderr is None and "not determined by stage friction" in k_ff.source
+    assert any(i.file.endswith("campaign.toml") for i in s.provenance.inputs)
+    page = (root / "report.html").read_text(encoding="utf-8")
+    shaker = len([p for p in (root / "rec").glob("*.mcap") if "WNP_C" in p.name or "shaker" in p.name])
+    rows = re.search(r'<table id="conditions">(.*?)</table>', page, re.S).group(1).count('<tr class="run">')
+    assert rows == sum(len(c.runs) for c in s.conditions) > 0 and shaker >= rows
