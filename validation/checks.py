@@ -26,7 +26,7 @@ from recordings.campaign import Comparison, Reference
 from seat.parameters import UNITS
 from validation.heldout import Errors
 from validation.limits import Limits
-from validation.metrics import band_transmissibility
+from validation.metrics import band_transmissibility, magnitude_random_error
 from validation.table1 import LOAD, PAPER, SEAT, Condition
 
 SEAT_TOLERANCE = 0.06  # Table 1's simulated SEAT, EM3 and EM6 (the issue asks 10 %; the model allows 6 %)
@@ -124,8 +124,8 @@ def _fair_coin_fails(n: int) -> float:
 
 def ha_random_error(segments: int, coherence: float = COHERENCE_MIN) -> float:
     """The normalised random error of a Welch transfer-function magnitude at ``coherence`` (γ²)
-    with ``segments`` averages, √(1 − γ²)/(γ √(2 n)) (Bendat & Piersol)."""
-    return math.sqrt(1 - coherence) / (math.sqrt(coherence) * math.sqrt(2 * segments))
+    with ``segments`` averages (:func:`validation.metrics.magnitude_random_error`)."""
+    return float(magnitude_random_error(coherence, segments))
 
 
 def mean_seat_limit(n: int) -> float:

@@ -65,6 +65,13 @@ def spectral_seat_factor(f: np.ndarray, g_platform: np.ndarray, g_seat: np.ndarr
     return float(np.sqrt(np.trapezoid(g_seat * w2, f) / np.trapezoid(g_platform * w2, f)))
 
 
+def magnitude_random_error(coherence, averages: int):
+    """Normalised random error of a Welch transfer-function magnitude, √(1 − γ²)/(|γ| √(2 n_d)), at
+    coherence γ² with n_d averages (Bendat & Piersol, Random Data, ch. 9)."""
+    g2 = np.clip(coherence, 1e-12, 1.0)
+    return np.sqrt(1 - g2) / (np.sqrt(g2) * np.sqrt(2 * averages))
+
+
 @dataclass(frozen=True)
 class Transmissibility:
     """Transmissibility of platform → seat at frequencies ``f`` [Hz]."""
@@ -106,8 +113,7 @@ class Transmissibility:
     def random_error(self) -> np.ndarray:
         """Normalised random error of |H1| at each frequency, √(1 − γ²)/(|γ| √(2 n_d)) with n_d
         the averages (Bendat & Piersol, Random Data, ch. 9): its 95 % band is |H1|·(1 ± 2ε)."""
-        g2 = np.clip(self.coherence, 1e-12, 1.0)
-        return np.sqrt(1 - g2) / (np.sqrt(g2) * np.sqrt(2 * self.averages))
+        return magnitude_random_error(self.coherence, self.averages)
 
 
 EDGE_BINS = 3  # a resonance needs this many coherent bins on each side (the edge of a coherent stretch is none)
