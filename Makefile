@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
 
-.PHONY: setup browser screenshot test bench coverage fuzz lint clean recordings identify validate view optimise second-plant
+.PHONY: setup browser screenshot test bench coverage fuzz lint clean recordings identify validate view optimise paper paper-plant second-plant
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -77,6 +77,15 @@ second-plant: $(STAMP)
 	$(BIN)/python -m pipeline identify --recordings $(SECOND_PLANT) --out out/second_plant/identification
 	$(BIN)/python -m pipeline validate --recordings $(SECOND_PLANT) --identification out/second_plant/identification --out out/second_plant/validation
 
+# the paper-like plant (docs/paper.md section 6): pivot damping and compliant guide mounts, whose
+# departure from the model is the paper's seat's; recorded, identified and validated under
+# data/paper_plant and out/paper_plant (about 4 minutes)
+PAPER_PLANT := data/paper_plant
+paper-plant: $(STAMP)
+	$(BIN)/python -m pipeline recordings --out $(PAPER_PLANT) --seed $(SEED) --plant paper-like
+	$(BIN)/python -m pipeline identify --recordings $(PAPER_PLANT) --out out/paper_plant/identification
+	$(BIN)/python -m pipeline validate --recordings $(PAPER_PLANT) --identification out/paper_plant/identification --out out/paper_plant/validation
+
 # every recording as a Rerun .rrd under out/rerun (the identified seat's simulation overlaid on the
 # shaker runs), opened in the viewer when there is a display; FILES="a.mcap b.mcap" picks recordings
 view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
@@ -84,8 +93,15 @@ view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
 
 # the paper's section 5: a 10x10x10 sweep on a dask LocalCluster (SCHEDULER=address for a cluster),
 # response surfaces, eq. 21 over w, the Pareto front, Table 2 -> out/optimisation
+# the identified seat (out/identification, else Appendix A with a note; PARAMETERS=appendix-a for
+# the paper's), on the WNP reconstructed from the paper's Table 1, travel <= 120 mm (docs/paper.md)
 optimise: $(STAMP)
-	$(BIN)/python -m pipeline optimise --out out/optimisation $(if $(SCHEDULER),--scheduler $(SCHEDULER))
+	$(BIN)/python -m pipeline optimise --out out/optimisation $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(PARAMETERS),--parameters $(PARAMETERS))
+
+# the paper's own numbers from stated assumptions: sensitivity, reconstruction, predictions,
+# targets (docs/paper.md; about 10 minutes) into out/paper
+paper: $(STAMP)
+	$(BIN)/python -m pipeline paper --out out/paper
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

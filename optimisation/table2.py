@@ -9,6 +9,7 @@ import numpy as np
 
 import seat
 from recordings import excitation
+from recordings.excitation import InputClass
 from validation.metrics import peak_to_peak, seat_factor
 
 EXCITATIONS = ("WNP", "EM3", "EM6")
@@ -27,21 +28,31 @@ def gain(before: float, after: float) -> float:
     return 100.0 * (before - after) / before
 
 
-def simulated(p: seat.SeatParameters, exc: str) -> tuple[float, float]:
-    """Mean SEAT and travel [m] of seat ``p`` over SEEDS realisations of ``exc``."""
+def conventional_of(base: seat.SeatParameters) -> seat.SeatParameters:
+    """The conventional seat Table 2 compares against: ``base`` without its reservoir and throttle
+    (its own damper and δ_d; for Appendix A, the named ``conventional`` seat)."""
+    return base.replace(reservoir=False, name=f"{base.name} without reservoir")
+
+
+def simulated(p: seat.SeatParameters, exc: str, wnp: InputClass | None = None) -> tuple[float, float]:
+    """Mean SEAT and travel [m] of seat ``p`` over SEEDS realisations of ``exc`` (WNP as ``wnp``,
+    default :func:`recordings.excitation.wnp`)."""
+    cls = (wnp or excitation.wnp()) if exc == "WNP" else excitation.input_class(exc)
     s, d = [], []
     for seed in SEEDS:
-        acc = excitation.synthesise(exc, DURATION_S, FS, seed)
+        acc = excitation.synthesise(cls, DURATION_S, FS, seed)
         out = seat.simulate(p, acc, FS, LOAD)
         s.append(seat_factor(acc, out["x_ddot"].to_numpy(), FS))
         d.append(peak_to_peak(out["z"]))
     return float(np.mean(s)), float(np.mean(d))
 
 
-def rows(conventional: seat.SeatParameters, modified: seat.SeatParameters) -> list[dict[str, float | str]]:
+def rows(conventional: seat.SeatParameters, modified: seat.SeatParameters,
+         wnp: InputClass | None = None) -> list[dict[str, float | str]]:
+    """Table 2's rows: ``conventional`` against ``modified`` (WNP as ``wnp``)."""
     out = []
     for exc in EXCITATIONS:
-        (s_c, d_c), (s_m, d_m) = simulated(conventional, exc), simulated(modified, exc)
+        (s_c, d_c), (s_m, d_m) = simulated(conventional, exc, wnp), simulated(modified, exc, wnp)
         pc = PAPER[exc]
         out.append({"excitation": exc, "seat_conv": s_c, "seat_mod": s_m, "disp_conv_mm": d_c * 1e3,
                     "disp_mod_mm": d_m * 1e3, "seat_gain_pct": gain(s_c, s_m), "disp_gain_pct": gain(d_c, d_m),

@@ -13,12 +13,15 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import seat
-from recordings import RecordingError
+from recordings import RecordingError, excitation
 from recordings.folders import NEEDS, OutputError, claimed
 from seat.parameters import UNITS, dumps
 from seat.units import UnitError
+from validation.paper_table1 import CURRENT
 
 DEFAULT_RECORDINGS = Path("data/recordings")
+IDENTIFIED = Path("out/identification/parameters.toml")  # what make identify writes
+TRAVEL_LIMIT_MM = 120.0  # section 5: "the maximum value of suspension travel ... typically about 120 mm"
 
 
 def _parameters(source: str) -> seat.SeatParameters:
@@ -108,6 +111,10 @@ def _cmd_recordings(args: argparse.Namespace) -> int:
 
     truth = Truth.from_modified(seat.load(args.truth) if args.truth else seat.modified())
     config = RigConfig.for_campaign(_campaign(args.campaign) or PAPER, seed=args.seed)
+    if args.plant == "paper-like":
+        like = RigConfig.paper_like()
+        config = replace(config, shear_inertia=like.shear_inertia, extra_damping=like.extra_damping,
+                         guide_bushing=like.guide_bushing)
     if args.ideal:
         ideal = RigConfig.ideal()
         config = replace(config, sensors=ideal.sensors, shear_inertia=ideal.shear_inertia)
@@ -303,10 +310,11 @@ def _validate(args: argparse.Namespace) -> int:
     passed = sum(c.passed is True for c in v.checks)
     print(f"{out}: {', '.join(OUTPUTS)}, {SUMMARY}{', ' + REFINED if v.refinement else ''}, figures/ "
           f"({sum(v.seconds.values()):.1f} s); checks: {passed} passed, {len(v.failed)} failed"
+          + (f", {len(v.gaps)} documented gaps" if v.gaps else "")
           + (f", {len(v.not_applicable)} not applicable" if v.not_applicable else ""))
     print(f"the campaign's report: {out.parent / REPORT} (and {out.parent / SUMMARY})")
     for c in v.checks:
-        if c.passed is None:
+        if c.passed is None or c.status == "gap":
             print(c.line())
     for c in v.failed:
         print(c.line(), file=sys.stderr)
@@ -350,6 +358,36 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from optimisation.sweep import connect
+    from pipeline.paper import Settings, run, write
+    if args.realisations < 2:
+        raise seat.ParameterError(f"--realisations: {args.realisations}; a spread needs at least 2")
+    if args.duration < 80:
+        raise seat.ParameterError(f"--duration: {args.duration} s; checking an input against its class at "
+                                  "0.25 Hz resolution needs at least 80 s")
+    s = Settings(choices=replace(CURRENT, seeds=tuple(range(args.realisations)), duration=args.duration),
+                 optimum=not args.no_optimum)
+    with claimed(args.out, NEEDS["optimisation"]):
+        client = None if args.serial or args.no_optimum else connect(None, 2)
+        try:
+            st = run(s, client)
+        finally:
+            if client is not None:
+                client.close()
+        out = write(st, args.out)
+    rec = st.reconstructions[st.chosen]
+    print(f"reconstruction: {st.chosen} WNP, " + ", ".join(f"{k} = {v:.4g} ± {rec.stderr[k]:.2g}"
+                                                         for k, v in rec.values.items()))
+    for t in st.targets:
+        dep = f"{t.departure:+.1%}" if t.unit == "%" else f"{t.departure:+.1f} points"
+        print(f"  {'met' if t.met else 'GAP':4s} {t.name}: {t.value:.4g} against {t.paper:.4g} ({dep})")
+    print(f"{sum(t.met for t in st.targets)} of {len(st.targets)} targets met; {out}/report.md")
+    return 0
+
+
 def _cmd_optimise(args: argparse.Namespace) -> int:
     from optimisation.objective import Constraints
     from optimisation.sweep import connect
@@ -360,10 +398,22 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
         raise seat.ParameterError(f"--grid: {args.grid} values per variable; a cubic surface needs at least 3")
     if args.duration < 20:
         raise seat.ParameterError(f"--duration: {args.duration} s; WNP needs at least 20 s")
+    if args.parameters is None:
+        args.parameters = str(IDENTIFIED) if IDENTIFIED.is_file() else "appendix-a"
+        if not IDENTIFIED.is_file():
+            print(f"note: no identified seat at {IDENTIFIED} (make identify writes it); optimising the paper's "
+                  "Appendix A seat (--parameters appendix-a)", file=sys.stderr)
     base = _parameters(args.parameters)
-    cons = Constraints(exposure_hours=args.exposure_hours,
-                       travel_limit=None if args.travel_limit_mm is None else args.travel_limit_mm * 1e-3)
-    settings = Settings(grid=args.grid, duration=args.duration, load=args.load, seed=args.seed, constraints=cons)
+    if not base.reservoir:
+        raise seat.ParameterError(f"--parameters {args.parameters}: the seat has no reservoir and throttle "
+                                  "(reservoir = false); there is nothing to optimise")
+    if args.travel_limit_mm is not None and not args.travel_limit_mm > 0:
+        raise seat.ParameterError(f"--travel-limit-mm: {args.travel_limit_mm} mm; give a positive travel or "
+                                  "--no-travel-limit")
+    limit = None if args.no_travel_limit else args.travel_limit_mm * 1e-3
+    cons = Constraints(exposure_hours=args.exposure_hours, travel_limit=limit)
+    settings = Settings(grid=args.grid, duration=args.duration, load=args.load, seed=args.seed, constraints=cons,
+                        wnp=excitation.wnp(args.wnp), wnp_name=args.wnp)
     with claimed(args.out, NEEDS["optimisation"]):
         client = None if args.serial else connect(args.scheduler, args.workers)
         try:
@@ -425,6 +475,9 @@ def build_parser() -> argparse.ArgumentParser:
         rec.add_argument(f"--no-{name}", action="store_true", help=f"switch the plant's {name} off")
     rec.add_argument("--extra-damping", type=float, default=None, metavar="N_S_PER_M",
                      help="a viscous force in the plant's pivots beside the damper [N s/m] (the second plant)")
+    rec.add_argument("--plant", choices=("default", "paper-like"), default="default",
+                     help="the plant's unmodelled effects: the default (4 kg of shear inertia) or those whose "
+                     "departure from the model is the paper's seat's (docs/paper.md section 6)")
     rec.add_argument("--shaker-seconds", type=float, default=None, help="duration of each shaker run")
     rec.add_argument("--campaign", help="campaign file: seats, loads, excitations and runs to record "
                      "(default: the paper's)")
@@ -471,15 +524,32 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--no-open", action="store_true", help="write the files only")
     view.set_defaults(func=_cmd_view)
 
+    pap = sub.add_parser("paper", help="the paper's own numbers from stated assumptions: sensitivity, "
+                         "reconstruction, predictions (docs/paper.md; about 10 minutes)")
+    pap.add_argument("--realisations", type=int, default=len(CURRENT.seeds),
+                     help="input realisations averaged per figure")
+    pap.add_argument("--duration", type=float, default=180.0, help="seconds per simulated run")
+    pap.add_argument("--no-optimum", action="store_true", help="leave out the optimisation on the reconstructed WNP")
+    pap.add_argument("--serial", action="store_true", help="no dask for the optimisation's sweeps")
+    pap.add_argument("--out", type=Path, default=Path("out/paper"), metavar="DIR")
+    pap.set_defaults(func=_cmd_paper)
+
     opt = sub.add_parser("optimise", help="multi-criteria optimisation of the modified seat (paper section 5)")
-    opt.add_argument("--parameters", default="modified", help="the modified seat to optimise (name or file)")
+    opt.add_argument("--parameters", default=None,
+                     help="the modified seat to optimise, a name or a file (default: the identified seat, "
+                     f"{IDENTIFIED}, else appendix-a with a note; appendix-a is the paper's Appendix A)")
     opt.add_argument("--grid", type=int, default=10, help="values per decision variable (default 10: 1000 designs)")
     opt.add_argument("--duration", type=float, default=120.0, help="seconds of WNP per design")
     opt.add_argument("--load", type=float, default=100.0, help="load mass [kg]")
     opt.add_argument("--seed", type=int, default=1, help="the WNP realisation")
     opt.add_argument("--exposure-hours", type=float, default=None,
                      help="constrain A(8) to 1.15 m/s² for this many hours of exposure a day")
-    opt.add_argument("--travel-limit-mm", type=float, default=None, help="constrain the peak-to-peak travel")
+    opt.add_argument("--travel-limit-mm", type=float, default=TRAVEL_LIMIT_MM,
+                     help="constrain the peak-to-peak travel (default: the paper's 'about 120 mm', section 5)")
+    opt.add_argument("--no-travel-limit", action="store_true", help="no travel constraint")
+    opt.add_argument("--wnp", choices=excitation.WNP_VARIANTS, default="paper-fit",
+                     help="WNP's spectrum: the one reconstructed from the paper's Table 1 (docs/paper.md) or "
+                     "flat acceleration calibrated to 71 mm")
     opt.add_argument("--scheduler", default=None, help="dask scheduler address (default: $DASK_SCHEDULER_ADDRESS, "
                      "else a LocalCluster)")
     opt.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")

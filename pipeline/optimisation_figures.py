@@ -10,7 +10,7 @@ import numpy as np
 import seat
 from optimisation import characteristics
 from optimisation.design import BOUNDS, PAPER_OPTIMUM, to_unit
-from optimisation.table2 import DURATION_S, EXCITATIONS, FS, LOAD
+from optimisation.table2 import DURATION_S, EXCITATIONS, FS, LOAD, conventional_of
 from pipeline.plotting import decades, draw_forked, frequency_axis, plt, save
 from recordings import excitation
 from validation.metrics import psd, transmissibility
@@ -142,8 +142,8 @@ def fig12(o, path: Path) -> None:
 def _runs(o):
     out = {}
     for exc in EXCITATIONS:
-        acc = excitation.synthesise(exc, DURATION_S, FS, 1)
-        out[exc] = (acc, seat.simulate(seat.conventional(), acc, FS, LOAD), seat.simulate(o.optimum, acc, FS, LOAD))
+        acc = excitation.synthesise(o.settings.wnp if exc == "WNP" else exc, DURATION_S, FS, 1)
+        out[exc] = (acc, seat.simulate(conventional_of(o.base), acc, FS, LOAD), seat.simulate(o.optimum, acc, FS, LOAD))
     return out
 
 

@@ -31,6 +31,7 @@ from optimisation.sweep import frame, on_cluster, serial
 from pipeline import provenance
 from pipeline.rounding import significant
 from recordings import excitation
+from recordings.excitation import InputClass
 from recordings.folders import staged
 from validation.table1 import rows_csv
 
@@ -46,6 +47,8 @@ class Settings:
     load: float = 100.0  # kg
     seed: int = 1  # the WNP realisation
     constraints: obj.Constraints = field(default_factory=obj.Constraints)
+    wnp: InputClass = field(default_factory=lambda: excitation.wnp("paper-fit"))  # docs/paper.md §3
+    wnp_name: str = "paper-fit"
 
 
 @dataclass
@@ -77,7 +80,7 @@ def _evaluate(x, base, acc, s: Settings, client, progress=False) -> np.ndarray:
 def run(base: seat.SeatParameters, s: Settings, client=None, progress: bool = False) -> Optimisation:
     """The whole procedure for the modified seat ``base`` (its V_add, C and δ_d are the variables)."""
     seconds = {}
-    acc = excitation.synthesise("WNP", s.duration, s.fs, s.seed)
+    acc = excitation.synthesise(s.wnp, s.duration, s.fs, s.seed)
     x = grid(s.grid)
     with Timer() as t:
         values = _evaluate(x, base, acc, s, client, progress)
@@ -108,7 +111,7 @@ def run(base: seat.SeatParameters, s: Settings, client=None, progress: bool = Fa
     x_opt = np.array([significant(v, OPTIMUM_DIGITS) for v in compromise.x])
     optimum = apply(base, x_opt).replace(name=f"optimum w={compromise.w:.3f}")
     with Timer() as t:
-        table = t2.rows(seat.conventional(), optimum)
+        table = t2.rows(t2.conventional_of(base), optimum, s.wnp)
     seconds["Table 2"] = t.seconds
     return Optimisation(s, base, designs, surfaces, scaling, poly, sim[:len(poly)], compromise, sim[len(poly)],
                         sim[-1], front, feasible, table, optimum, seconds,
@@ -139,7 +142,8 @@ def report_md(o: Optimisation) -> str:
     du = to_unit(c.x) - to_unit(PAPER_OPTIMUM)
     lines = ["# Optimisation of the modified seat (paper §5)", "",
              f"{len(o.designs)} designs ({s.grid} values of each of V_add ∈ [0.3, 1.5] L, C ∈ [0.46, 1.47] L/(s·bar), "
-             f"δ_d ∈ [2.5, 3.86]), each simulated on the same WNP realisation (seed {s.seed}, {s.duration:g} s at "
+             f"δ_d ∈ [2.5, 3.86]), each simulated on the same WNP realisation ({s.wnp_name}, seed {s.seed}, "
+             f"{s.duration:g} s at "
              f"{s.fs:g} Hz, {s.load:g} kg), {o.executor}; "
              + ", ".join(f"{k} {v:.1f} s" for k, v in o.seconds.items()) + ".", "",
              "Criteria: the seat's r.m.s. acceleration (eq. 22) and its peak-to-peak relative displacement (eq. 23). "

@@ -3,7 +3,7 @@
 The schema is the dataclasses of this module: :class:`Summary` and what it holds. Numbers are
 SI (a field's name carries another unit where it has one: ``load_kg``, ``travel_mm``), JSON
 ``null`` stands for a value that does not exist (no limit set, no standard error), and every
-check carries its status (``pass``, ``FAIL``, ``n/a``, ``report``), limit and the limit's source.
+check carries its status (``pass``, ``FAIL``, ``gap``, ``n/a``, ``report``), limit and the limit's source.
 :func:`from_json` reads a file back into the same objects (checked field by field, so a file of
 another schema is refused by name), which the tests round-trip.
 """
@@ -99,10 +99,43 @@ class Damping:
 @dataclass(frozen=True)
 class Check:
     name: str
-    status: str  # pass, FAIL, n/a, report
+    status: str  # pass, FAIL, gap (a documented miss, its cause in detail), n/a, report
     detail: str
     limit: str | None
     source: str | None
+
+
+@dataclass(frozen=True)
+class Assumed:
+    """A choice the paper leaves unstated, as reconstructed from its numbers (docs/paper.md)."""
+
+    name: str
+    value: float
+    unit: str
+    source: str
+
+
+@dataclass(frozen=True)
+class Reproduced:
+    """One of the paper's simulated Table 1 figures from stated assumptions."""
+
+    figure: str  # "WNP SEAT", "WNP travel" [m], ...
+    paper: float
+    reconstructed: float  # under the reconstructed choices
+    limit: float  # relative (issue 16 item 5)
+    status: str  # pass, FAIL or gap
+    gap: str | None  # the documented cause of a gap
+    first_choices: float  # under the first choices (flat WNP at 71 mm, Appendix A's δ_d)
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """The paper's Table 1 from stated assumptions (``make validate``; docs/paper.md)."""
+
+    assumptions: list[Assumed]
+    figures: list[Reproduced]
+    realisations: int  # per figure
+    duration_s: float  # per run
 
 
 @dataclass(frozen=True)
@@ -148,6 +181,7 @@ class Summary:
     figures: list[Figure]
     counts: dict[str, int] = field(default_factory=dict)  # checks by status
     optimisation: dict[str, typing.Any] | None = None  # see pipeline.optimise.summary
+    paper: Reproduction | None = None  # the paper's campaign only
 
 
 def _finite(x: object) -> object:

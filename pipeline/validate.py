@@ -41,12 +41,14 @@ from recordings.folders import staged
 from seat.parallel import thread_map
 from seat.parameters import UNITS, dumps, toml_comment, toml_string
 from validation import checks as vchecks
+from validation import paper_checks
 from validation.assumptions import STEP, Assumption, sensitivities
 from validation.damping import Resonance, damping_test
 from validation.exposure import ACTION_VALUE, LIMIT_VALUE, time_to_reach
 from validation.heldout import Errors, band_centres, errors
 from validation.limits import Limits
 from validation.metrics import peak_to_peak, seat_factor
+from validation.paper_checks import Reproduction
 from validation.shaker import STAGE, RunComparison, ValidationError, compare, resimulated, simulate_run
 from validation.table1 import Condition, conditions, of_reference, rows, to_csv, to_markdown
 from validation.uncertainty import SAMPLES, Interval, draw, propagate, read_covariance
@@ -78,6 +80,7 @@ class Validation:
     errors: list[Errors] = field(default_factory=list)  # the validated model's, per condition, held-out runs
     component_errors: list[Errors] = field(default_factory=list)  # the component-only model's
     limits: Limits = field(default_factory=Limits)  # the laboratory's acceptance limits (test sheet)
+    reproduction: Reproduction | None = None  # the paper's Table 1 from stated assumptions (docs/paper.md)
 
     @property
     def model(self) -> str:
@@ -86,7 +89,12 @@ class Validation:
 
     @property
     def failed(self) -> list[vchecks.Check]:
-        return [c for c in self.checks if c.passed is False]
+        return [c for c in self.checks if c.failed]
+
+    @property
+    def gaps(self) -> list[vchecks.Check]:
+        """Targets missed for a documented cause (docs/paper.md §5): reported, not failed."""
+        return [c for c in self.checks if c.status == "gap"]
 
     @property
     def not_applicable(self) -> list[vchecks.Check]:
@@ -186,6 +194,9 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
     with Timer() as t:
         appendix = _appendix_a(conds, campaign)
     seconds["Table 1 regression"] = t.seconds
+    with Timer() as t:
+        reproduction = paper_checks.reproduce() if campaign.reference == PAPER.reference else None
+    seconds["Table 1 reproduced"] = t.seconds
     intervals, refused = {}, 0
     covariance = parameters.with_name("covariance.csv")
     with Timer() as t:
@@ -209,7 +220,9 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
         component_errs = errors(conditions(component_runs, ref), split) if refinement else errs
     seconds["held-out comparison"] = t.seconds
     model = "component-only" if refinement is None else "refined"
-    found = (vchecks.table1_regression(appendix, ref) + vchecks.held_out(errs, model)
+    found = (vchecks.table1_regression(appendix, ref)
+             + (paper_checks.checks(reproduction) if reproduction else [])
+             + vchecks.held_out(errs, model)
              + (vchecks.refinement(refinement) if refinement else unrefined)
              + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison)
              + vchecks.acceptance(conds, resonances, limits))
@@ -218,7 +231,7 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
                                                   f"{ref.load:g} kg (the campaign's reference)"))
     found += [vchecks.Check(f"assumption {a.name}", None, a.line()) for a in assumed]
     return Validation(campaign, p, runs, conds, table, appendix, intervals, refused, samples, resonances, found,
-                      seconds, assumed, training, refinement, errs, component_errs, limits)
+                      seconds, assumed, training, refinement, errs, component_errs, limits, reproduction)
 
 
 # --- what it writes ----------------------------------------------------------------------------
@@ -250,6 +263,26 @@ def conditions_csv(v: Validation) -> str:
 
 def _hours(seconds: float) -> str:
     return "> 24 h" if seconds > 24 * 3600 else f"{seconds / 3600:.1f} h"
+
+
+def reproduction_md(r: Reproduction) -> list[str]:
+    """The paper's Table 1 under the reconstructed choices and the first ones (docs/paper.md)."""
+    rows = []
+    for k in paper_checks.FIGURES:
+        rec, cur, paper = r.reconstructed[k].mean, r.current[k].mean, paper_checks.PAPER[k]
+        scale, unit = (1e3, " mm") if k.endswith("travel") else (1.0, "")
+        gap = k in paper_checks.KNOWN_GAPS and abs(rec / paper - 1) > paper_checks.limit_of(k)
+        rows.append([k, f"{paper * scale:.3g}{unit}", f"{rec * scale:.3g}{unit}", f"{rec / paper - 1:+.1%}",
+                     f"±{paper_checks.limit_of(k):.0%}", f"{cur * scale:.3g}{unit}", f"{cur / paper - 1:+.1%}",
+                     paper_checks.KNOWN_GAPS[k] if gap else ""])
+    return ["### The paper's Table 1 from stated assumptions (docs/paper.md)", "",
+            "The Appendix A conventional seat simulated on synthesised inputs "
+            f"({len(paper_checks.CURRENT.seeds)} realisations of {paper_checks.CURRENT.duration:g} s per figure), "
+            "under the choices the paper's Table 1 implies: "
+            + "; ".join(f"{n} = {val:g} {u} ({src})" for n, val, u, src in paper_checks.assumptions())
+            + "; and under the first choices (flat WNP calibrated to 71 mm, δ_d 3.1286).", "",
+            *md_table(["figure", "paper", "reconstructed", "departure", "target", "first choices", "departure",
+                       "documented gap"], rows), ""]
 
 
 def _assumptions_md(assumed: list[Assumption]) -> list[str]:
@@ -393,7 +426,8 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
     out += ["", "### Regression: the Appendix A conventional seat on the same inputs", ""]
     for exc, (s, d) in v.appendix_a.items():
         out.append(f"- {exc}: SEAT {s:.4f}, travel {d * 1e3:.1f} mm")
-    out += ["", *(refinement_md(v.refinement) if v.refinement else []), *held_out_md(v)]
+    out += ["", *(reproduction_md(v.reproduction) if v.reproduction else [])]
+    out += [*(refinement_md(v.refinement) if v.refinement else []), *held_out_md(v)]
     out += ["## Checks", "", f"The {v.model} model's.", "", "```", *[c.line() for c in v.checks], "```", ""]
     out += _assumptions_md(v.assumptions)
     rows = []

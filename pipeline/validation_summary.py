@@ -15,14 +15,15 @@ from pipeline.rounding import with_stderr
 from pipeline.validation_figures import RESONANCE_HZ, figures
 from seat.parameters import NUMERIC, SOURCES, UNITS
 from seat.units import display
+from validation import paper_checks
 from validation.metrics import coherent_peak, pooled
 
-STATUS = {True: "pass", False: "FAIL", None: "report"}
+STATUSES = ("pass", "FAIL", "gap", "n/a", "report")
 
 
 def check_status(c) -> str:
-    """A check's status word: pass, FAIL, report (a figure without a verdict) or n/a."""
-    return "n/a" if not c.applicable else STATUS[c.passed]
+    """A check's status word (:attr:`validation.checks.Check.status`)."""
+    return c.status
 
 
 def _or_none(x: float) -> float | None:
@@ -89,7 +90,8 @@ def damping(v) -> list[S.Damping]:
 
 
 def checks(v) -> list[S.Check]:
-    return [S.Check(c.name, check_status(c), c.detail, c.limit or None, c.source or None) for c in v.checks]
+    return [S.Check(c.name, check_status(c), c.detail + (f"; gap: {c.gap}" if c.status == "gap" else ""),
+                    c.limit or None, c.source or None) for c in v.checks]
 
 
 def _attachment(rec, *names: str) -> str:
@@ -117,11 +119,25 @@ def summarise(v, parameters_file: Path, provenance: Provenance, verdict: str) ->
     """The :class:`~pipeline.summary.Summary` of the validation ``v`` of ``parameters_file``;
     ``verdict``: the report's verdict paragraph (plain text)."""
     checks_ = checks(v)
-    counts = {s: sum(c.status == s for c in checks_) for s in ("pass", "FAIL", "n/a", "report")}
+    counts = {s: sum(c.status == s for c in checks_) for s in STATUSES}
     table1 = [{k: (None if val == "" else val) for k, val in row.items()} for row in v.table]
     figs = [S.Figure(f"figures/{name}", caption) for name, caption, _ in
             figures(v.campaign, v.conditions, v.limits.coherence_min)]
     ref = v.campaign.reference
     return S.Summary(S.SCHEMA, v.campaign.name, f"{ref.seat} seat, {ref.load:g} kg", v.model, verdict, provenance,
                      test_sheet(v), parameters(v, parameters_file), conditions(v), table1, damping(v), checks_, figs,
-                     counts)
+                     counts, paper=reproduction(v))
+
+
+def reproduction(v) -> S.Reproduction | None:
+    """The paper's Table 1 from stated assumptions, when the validation made it."""
+    r = v.reproduction
+    if r is None:
+        return None
+    by_name = {c.name.split(" (")[0].removeprefix("Table 1 reproduced "): c for c in v.checks
+               if c.name.startswith("Table 1 reproduced ")}
+    rows = [S.Reproduced(k, paper_checks.PAPER[k], r.reconstructed[k].mean, paper_checks.limit_of(k),
+                         by_name[k].status, by_name[k].gap if by_name[k].status == "gap" else None, r.current[k].mean)
+            for k in paper_checks.FIGURES]
+    return S.Reproduction([S.Assumed(*a) for a in paper_checks.assumptions()], rows, len(paper_checks.CURRENT.seeds),
+                          paper_checks.CURRENT.duration)

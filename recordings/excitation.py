@@ -15,7 +15,7 @@ calibrated to the paper's Table 1 travel (71 mm peak-to-peak, conventional seat,
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -40,12 +40,18 @@ class InputClass:
     rms: float  # m/s², the r.m.s. target over the band
     band: tuple[float, float]  # Hz
     peak: tuple[float, float] | None = None  # (G_max, f at it) as tabulated, for checking
+    slope: float = 0.0  # the flat part tilted as (f / 1 Hz)^slope: 0 flat acceleration, 2 flat velocity
 
     def psd(self, f: np.ndarray) -> np.ndarray:
         """Target one-sided PSD G(f) [(m/s²)²/Hz]."""
-        s = 2j * np.pi * np.asarray(f, dtype=float)
-        return self.A * np.abs(_sections(s, self.hp_order, self.hp_hz, "hp")
-                               * _sections(s, self.lp_order, self.lp_hz, "lp")) ** 2
+        f = np.asarray(f, dtype=float)
+        s = 2j * np.pi * f
+        g = self.A * np.abs(_sections(s, self.hp_order, self.hp_hz, "hp")
+                            * _sections(s, self.lp_order, self.lp_hz, "lp")) ** 2
+        if self.slope:
+            with np.errstate(divide="ignore"):
+                g = g * np.where(f > 0, np.abs(f) ** self.slope, 0.0)
+        return g
 
 
 def _sections(s: np.ndarray, order: int, fc: float, kind: str) -> np.ndarray:
@@ -79,12 +85,35 @@ CLASSES: dict[str, InputClass] = {c.name: c for c in (
 def _level_for_rms(c: InputClass) -> InputClass:
     """The same shape with A set so that the PSD integrates to the r.m.s. target over the band."""
     f = np.linspace(c.band[0], c.band[1], 20001)
-    unit = InputClass(c.name, c.hp_order, c.hp_hz, c.lp_order, c.lp_hz, 1.0, c.rms, c.band)
-    return InputClass(c.name, c.hp_order, c.hp_hz, c.lp_order, c.lp_hz,
-                      c.rms**2 / float(np.trapezoid(unit.psd(f), f)), c.rms, c.band)
+    unit = replace(c, A=1.0, peak=None)
+    return replace(unit, A=c.rms**2 / float(np.trapezoid(unit.psd(f), f)))
+
+
+def shaped(c: InputClass, **changes: float) -> InputClass:
+    """``c`` with some of its shape (``hp_hz``, ``lp_hz``, ``slope``, orders) or its ``rms``
+    changed, its level set again from the r.m.s. over its band."""
+    return _level_for_rms(replace(c, **changes))
 
 
 CLASSES["WNP"] = _level_for_rms(CLASSES["WNP"])
+
+# WNP as the paper's Table 1 implies it (docs/paper.md §3): flat acceleration with its upper
+# 4th-order edge at lp_hz [Hz] and its r.m.s. [m/s²] over 0.89-17.78 Hz, fitted with the
+# conventional seat's δ_d to the six simulated figures by `python -m pipeline paper` (rounded to
+# their standard errors). The other explanation, a tilted flat part, fitted as well and lost on
+# the held-out Table 2 (docs/paper.md §4).
+WNP_PAPER_FIT = {"lp_hz": 7.48, "rms": 2.16}
+WNP_VARIANTS = ("flat", "paper-fit")
+
+
+def wnp(variant: str = "flat") -> InputClass:
+    """The paper's WNP as ``variant``: "flat" (the project's first assumption, calibrated to
+    71 mm) or "paper-fit" (:data:`WNP_PAPER_FIT`)."""
+    if variant == "flat":
+        return CLASSES["WNP"]
+    if variant == "paper-fit":
+        return shaped(CLASSES["WNP"], **WNP_PAPER_FIT)
+    raise RecordingError(f"WNP variant {variant!r}: one of {', '.join(WNP_VARIANTS)}")
 
 
 def declared_class(name: str, spec: dict, origin: str) -> InputClass:
@@ -139,11 +168,15 @@ def band_rms(x: np.ndarray, fs: float, band: tuple[float, float]) -> float:
     return float(np.sqrt(np.sum(w * np.abs(X) ** 2)) / x.size)
 
 
-def synthesise(cls: InputClass | str, duration: float, fs: float, seed: int) -> np.ndarray:
+def synthesise(cls: InputClass | str, duration: float, fs: float, seed: int, *,
+               random_amplitude: bool = False) -> np.ndarray:
     """Platform acceleration [m/s²] with the class's target PSD, from ``seed``.
 
     Random-phase synthesis: bin k has amplitude √(G(f_k)·Δf/2)·N and a uniform random phase;
     then the r.m.s. in the band is set to the target and 0.5 s cosine tapers close both ends.
+    ``random_amplitude`` draws each bin's amplitude from a Rayleigh law of the same mean square
+    (a Gaussian process: each realisation's spectrum scatters about the target, as a shaker's
+    drive file's does, and :func:`conformance` tells which pass).
     """
     c = input_class(cls) if isinstance(cls, str) else cls
     n = round(duration * fs)
@@ -154,6 +187,8 @@ def synthesise(cls: InputClass | str, duration: float, fs: float, seed: int) -> 
     amplitude = np.sqrt(c.psd(f) * (fs / n) / 2) * n
     amplitude[0] = 0.0
     X = amplitude * np.exp(2j * np.pi * rng.random(f.size))
+    if random_amplitude:
+        X *= np.sqrt(-np.log1p(-rng.random(f.size)))  # Rayleigh with E[r²] = 1
     a = np.fft.irfft(X, n)
     a *= c.rms / band_rms(a, fs, c.band)
     m = round(TAPER_S * fs)

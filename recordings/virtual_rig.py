@@ -31,6 +31,19 @@ from recordings.io import write
 from seat.forces import damper_force, throttle_mass_flow
 from seat.parameters import dumps, model_defaults
 
+# the paper-like plant's effects (docs/paper.md §6): N s/m in the pivots, N/m of guide mounts
+PAPER_LIKE = {"extra_damping": 75.0, "guide_bushing": 300e3}
+
+
+def with_guide_bushing(p: seat.SeatParameters, k_b: float) -> seat.SeatParameters:
+    """``p``'s friction seen through guide mounts of stiffness ``k_b`` [N/m] in series: the
+    pre-sliding stiffness k_ff·k_b/(k_ff + k_b), β and γ scaled with it so that the saturation
+    force k_ff/(β + γ) (eq. 8 as corrected, DESIGN §Physics 3) is unchanged; 0 leaves ``p``."""
+    if not k_b:
+        return p
+    k = p.k_ff * k_b / (p.k_ff + k_b)
+    return p.replace(k_ff=k, beta=p.beta * k / p.k_ff, gamma=p.gamma * k / p.k_ff)
+
 
 @dataclass(frozen=True)
 class RigConfig:
@@ -42,6 +55,10 @@ class RigConfig:
     # N s/m, a viscous force in the mechanism's pivots beside the damper (the second plant's
     # effect, docs/validation.md "The second plant"); 0, the default, has none
     extra_damping: float = 0.0
+    # N/m, rubber mounts of the guide rollers in series with the friction's pre-sliding stiffness
+    # k_ff: the plant's friction sticks through k_ff·k_b/(k_ff + k_b), saturating at the same force
+    # (the paper-like plant, docs/paper.md §6); 0, the default, is rigid
+    guide_bushing: float = 0.0
     oversample: int = 4  # plant rate / sample rate
     # the campaign played (default: the paper's, recordings/data/campaign_paper.toml; for_campaign)
     shaker_duration: float = PAPER.shaker_duration  # s
@@ -65,6 +82,13 @@ class RigConfig:
                        **changes)
 
     @classmethod
+    def paper_like(cls, **changes) -> RigConfig:
+        """The plant whose unmodelled effects depart from the model as the paper's seat did
+        (docs/paper.md §6): pivot damping and compliant guide mounts, no shear inertia."""
+        return replace(cls(), shear_inertia=0.0, extra_damping=PAPER_LIKE["extra_damping"],
+                       guide_bushing=PAPER_LIKE["guide_bushing"], **changes)
+
+    @classmethod
     def ideal(cls, **changes) -> RigConfig:
         """The plant as the model sees it: no sensor effects and no shear inertia."""
         effects = sensors.SensorEffects(anti_alias=False, offsets=False, noise=False, quantisation=False)
@@ -84,6 +108,8 @@ class RigConfig:
             del d["excitation_classes"]  # the paper's campaign: the manifest as before
         if not self.extra_damping:
             del d["extra_damping"]  # the default plant: the manifest as before
+        if not self.guide_bushing:
+            del d["guide_bushing"]
         d["wnp_rms"] = excitation.WNP_RMS  # recordings made at another WNP level are other recordings
         return d
 
@@ -358,6 +384,9 @@ def _rng(config: RigConfig, run: Run) -> np.random.Generator:
 def record(run: Run, truth: Truth, config: RigConfig) -> tuple[TestMeta, pd.DataFrame]:
     """Play one run on the plant and return what the rig records."""
     rng = _rng(config, run)
+    if config.guide_bushing:
+        truth = Truth(with_guide_bushing(truth.conventional, config.guide_bushing),
+                      with_guide_bushing(truth.modified, config.guide_bushing))
     rate = run.fs * config.oversample
     true = PLANTS[run.kind](run, truth, config, rate, rng)
     measured = sensors.measure(true, rate, run.fs, config.sensors, rng, fitted_sensors(run.kind, config))
@@ -388,6 +417,7 @@ def record_runs(folder: Path | str, truth: Truth, config: RigConfig,
 def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:
     rig = ["# virtual rig configuration (recordings/virtual_rig.py)", f"seed = {config.seed}",
            f"shear_inertia_kg = {config.shear_inertia!r}", f"extra_damping_N_s_per_m = {config.extra_damping!r}",
+           f"guide_bushing_N_per_m = {config.guide_bushing!r}",
            f"oversample = {config.oversample}",
            f"lab_grade_friction = {str(config.lab_grade_friction).lower()}",
            "[sensor_effects]"] + [f"{k} = {str(v).lower()}" for k, v in asdict(config.sensors).items()]

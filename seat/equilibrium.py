@@ -34,18 +34,24 @@ def static_pressure(p: SeatParameters, load_mass: float) -> float:
     return p.p0 + (load_mass + p.m_s) * p.g * p.delta_as / p.A_ef
 
 
-def initial_state(p: SeatParameters, load_mass: float, z: float | None = None) -> InitialState:
+def initial_state(p: SeatParameters, load_mass: float, z: float | None = None,
+                  ride_height: float | None = None) -> InitialState:
     """States at t = 0: levelled at ride height for ``load_mass``, then (optionally) moved to ``z``.
+
+    ``ride_height`` [m] levels the seat elsewhere than mid travel (a user's height adjustment).
 
     The air masses are those of the equilibrium at ride height and wall temperature; a start at
     another ``z`` [m] compresses or expands that air isothermally, as a seat held there long
     enough would be (with the reservoir, if fitted, at the same pressure through its throttle).
     """
     p_ride = static_pressure(p, load_mass)
-    V_ride = float(air_spring_volume(p.ride_height, p.A_ef, p.delta_as, p.h0))
+    ride = p.ride_height if ride_height is None else float(ride_height)
+    if not p.d_d < ride < p.d_u:
+        raise ParameterError(f"parameter ride_height: {ride!r} m is outside the free travel ({p.d_d}, {p.d_u}) m")
+    V_ride = float(air_spring_volume(ride, p.A_ef, p.delta_as, p.h0))
     V_add = p.V_add if p.reservoir else 0.0
     m_total = p_ride * (V_ride + V_add) / (p.R * p.T_w)
-    z0 = p.ride_height if z is None else float(z)
+    z0 = ride if z is None else float(z)
     V0 = float(air_spring_volume(z0, p.A_ef, p.delta_as, p.h0))
     if not V0 > 0:
         raise ParameterError(f"parameter z: air-spring volume at z = {z0!r} m is not positive")

@@ -153,10 +153,11 @@ def _load(p: SeatParameters, load_mass: float | None) -> float:
 def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: float | None = None,
              *, z_initial: float | None = None, substeps: int | None = None,
              switch_off: Iterable[str] = (), shear_inertia: float = 0.0,
-             extra_damping: float = 0.0) -> pd.DataFrame:
+             extra_damping: float = 0.0, ride_height: float | None = None) -> pd.DataFrame:
     """The seat on the shaker, driven by the platform acceleration [m/s²] sampled at ``fs`` [Hz].
 
-    The seat starts at rest, levelled at ride height for ``load_mass`` [kg] (default ``p.m``);
+    The seat starts at rest, levelled at ride height for ``load_mass`` [kg] (default ``p.m``;
+    ``ride_height`` [m] levels it elsewhere than mid travel);
     ``z_initial`` [m] starts it elsewhere with the same air mass (isothermal). Only the platform
     acceleration enters the equation of motion (eq. 2 in the relative coordinate).
     ``shear_inertia`` [kg] and ``extra_damping`` [N s/m] add a plant's effects the model
@@ -166,7 +167,7 @@ def simulate(p: SeatParameters, platform_acc: object, fs: float, load_mass: floa
     n_sub = _check_rate(fs, substeps)
     mass = _load(p, load_mass)
     P = parameter_vector(p, mass, switch_off, shear_inertia, extra_damping)
-    s = initial_state(p, mass, z_initial)
+    s = initial_state(p, mass, z_initial, ride_height)
     y0 = _state_vector(s)
     out = np.empty((a_s.size, len(layout.COLUMNS)))
     kernel.run_shaker(P, a_s, float(fs), n_sub, y0, out)

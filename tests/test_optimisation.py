@@ -4,6 +4,9 @@ objective and the Pareto filter against cases solved by hand; Table 2's arithmet
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
@@ -119,7 +122,8 @@ def test_table2_gains_as_the_issue_states():
 
 def test_make_optimise_small_writes_every_output(tmp_path):
     out = tmp_path / "opt"
-    done = run_pipeline("optimise", "--grid", "3", "--duration", "20", "--serial", "--out", out, timeout=600)
+    done = run_pipeline("optimise", "--grid", "3", "--duration", "20", "--serial", "--parameters", "appendix-a",
+                        "--out", out, timeout=600)
     assert done.returncode == 0, done.stderr
     designs = pd.read_csv(out / "designs.csv")
     assert len(designs) == 27 and designs["pareto"].any()
@@ -148,6 +152,40 @@ def test_make_optimise_small_writes_every_output(tmp_path):
     assert "no validation beside" in done.stdout  # report.html is the validation's, extended here
     bad = run_pipeline("optimise", "--grid", "2", "--out", tmp_path / "x")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--grid" in bad.stderr
+
+
+def _optimise_in(folder: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """``python -m pipeline optimise`` run from ``folder``, as a user in another working copy."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", "pipeline", "optimise", "--grid", "3", "--duration", "20",
+                           "--serial", "--no-figures", *args], cwd=folder, env=env, capture_output=True, text=True,
+                          timeout=600, check=False)
+
+
+def test_optimise_takes_the_identified_seat_then_appendix_a_with_a_note(tmp_path):
+    """Issue 16 item 7: out/identification's seat by default, Appendix A (with a note) without one;
+    the paper's 120 mm travel constraint on unless switched off; WNP as Table 1 implies it."""
+    alone = _optimise_in(tmp_path)
+    assert alone.returncode == 0, alone.stderr
+    assert "no identified seat" in alone.stderr and "appendix-a" in alone.stderr
+    report = (tmp_path / "out/optimisation/report.md").read_text(encoding="utf-8")
+    assert "travel ≤ 0.12" in report and "paper-fit" in report
+    # an identified seat (here: Appendix A with a larger effective area, a seat the paper never had)
+    ident = tmp_path / "out/identification"
+    ident.mkdir(parents=True)
+    (ident / "parameters.toml").write_text(seat.dumps(seat.modified().replace(A_ef=7.6e-3, name="identified")),
+                                           encoding="utf-8")
+    found = _optimise_in(tmp_path, "--no-travel-limit", "--wnp", "flat", "--out", "out/opt2")
+    assert found.returncode == 0, found.stderr
+    assert "no identified seat" not in found.stderr
+    opt = seat.load(tmp_path / "out/opt2/optimum.toml")
+    assert opt.A_ef == pytest.approx(7.6e-3)  # the identified seat was optimised, not Appendix A
+    report = (tmp_path / "out/opt2/report.md").read_text(encoding="utf-8")
+    assert "Constraints on" not in report and "(flat," in report
+    # a seat without a reservoir has nothing to optimise: one line, exit 2
+    (ident / "parameters.toml").write_text(seat.dumps(seat.conventional()), encoding="utf-8")
+    bad = _optimise_in(tmp_path, "--out", "out/opt3")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "no reservoir" in bad.stderr
 
 
 def test_an_existing_cluster_is_reached_by_its_address(monkeypatch):

@@ -393,7 +393,7 @@ def test_summary_json_round_trips_and_agrees_with_the_human_summary(validated):
     assert [f.file.split("/")[-1] for f in top.figures] == [f.file.split("/")[-1] for f in s.figures]
     # every check, with the status checks.txt prints, and a limit and its source wherever there is a verdict
     assert [c.status for c in s.checks] == _checks_txt_statuses(root / "val")
-    assert s.counts == {k: [c.status for c in s.checks].count(k) for k in ("pass", "FAIL", "n/a", "report")}
+    assert s.counts == {k: [c.status for c in s.checks].count(k) for k in ("pass", "FAIL", "gap", "n/a", "report")}
     judged = [c for c in s.checks if c.status in ("pass", "FAIL")]
     assert judged and all(c.limit and c.source for c in judged), [c.name for c in judged if not c.limit or not c.source]
     # every parameter with its SI unit, and its display unit's conversion (1 L/(s bar) = 1e-8 m³/(s Pa))

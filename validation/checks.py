@@ -49,6 +49,9 @@ class Check:
     applicable: bool = True
     limit: str = ""  # the limit the figure is judged against, as printed (e.g. "±6 %"); "" without one
     source: str = ""  # where the limit comes from (a standard, the paper, an issue, a propagated error)
+    # a documented gap: a target outside its limit for a cause the docs state (docs/paper.md §5); a
+    # miss with a gap is reported as "gap" and does not fail the run; without one it is a FAIL
+    gap: str = ""
 
     def __post_init__(self) -> None:
         if self.passed is not None:  # a numpy bool is not False to `is`: every verdict a plain bool
@@ -59,9 +62,23 @@ class Check:
         """A check that needs recordings or conditions the campaign does not have."""
         return cls(name, None, why, applicable=False)
 
+    @property
+    def status(self) -> str:
+        """pass, FAIL, gap (a documented miss), report (a figure without a verdict) or n/a."""
+        if not self.applicable:
+            return "n/a"
+        if self.passed is False and self.gap:
+            return "gap"
+        return {True: "pass", False: "FAIL", None: "report"}[self.passed]
+
+    @property
+    def failed(self) -> bool:
+        """A miss that fails the run: outside its limit and not a documented gap."""
+        return self.status == "FAIL"
+
     def line(self) -> str:
-        verdict = "n/a" if not self.applicable else {True: "pass", False: "FAIL", None: "report"}[self.passed]
-        return f"{verdict:6s} {self.name}: {self.detail}"
+        gap = f" [gap: {self.gap}]" if self.status == "gap" else ""
+        return f"{self.status:6s} {self.name}: {self.detail}{gap}"
 
 
 def _relative(value: float, reference: float) -> float:
