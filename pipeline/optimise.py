@@ -14,7 +14,7 @@ one kept as ``.previous``): ``designs.csv`` (every evaluated design), ``poly_opt
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -89,7 +89,8 @@ def run(base: seat.SeatParameters, s: Settings, client=None, progress: bool = Fa
     with Timer() as t:
         surfaces = {c: surface.fit(x, designs[c].to_numpy()) for c in ("rms_acc", "travel", "a_w")}
         scaling = obj.Scaling.over_domain(surfaces["rms_acc"], surfaces["travel"])
-        args = (surfaces["rms_acc"], surfaces["travel"], scaling, surfaces["a_w"], s.constraints)
+        searched = binding(s.constraints, scaling)
+        args = (surfaces["rms_acc"], surfaces["travel"], scaling, surfaces["a_w"], searched)
         poly = obj.sweep_weights(*args[:3], WEIGHTS, *args[3:])
         compromise = obj.maximum_compromise(*args)
     seconds["surfaces and objective"] = t.seconds
@@ -116,6 +117,17 @@ def run(base: seat.SeatParameters, s: Settings, client=None, progress: bool = Fa
     return Optimisation(s, base, designs, surfaces, scaling, poly, sim[:len(poly)], compromise, sim[len(poly)],
                         sim[-1], front, feasible, table, optimum, seconds,
                         "serial" if client is None else f"dask ({_workers(client)} workers)")
+
+
+INACTIVE_MARGIN = 0.01  # a travel limit this far above the surface's largest travel cannot bind
+
+
+def binding(c: obj.Constraints, scaling: obj.Scaling) -> obj.Constraints:
+    """The constraints the search needs: a travel limit above the travel surface's largest value
+    over the domain (by :data:`INACTIVE_MARGIN`) cannot bind and is left out of the search."""
+    if c.travel_limit is not None and scaling.f2_max <= c.travel_limit * (1 - INACTIVE_MARGIN):
+        return replace(c, travel_limit=None)
+    return c
 
 
 def _workers(client) -> int:
@@ -162,8 +174,17 @@ def report_md(o: Optimisation) -> str:
               f"Scaling (eqs. 24-25) over the domain: r.m.s. acceleration {o.scaling.f1_min:.4f}–"
               f"{o.scaling.f1_max:.4f} m/s², travel {o.scaling.f2_min * 1e3:.2f}–{o.scaling.f2_max * 1e3:.2f} mm.", ""]
     if s.constraints.active:
-        lines += [f"Constraints on: exposure {s.constraints.exposure_hours} h (a_w ≤ {s.constraints.a_w_limit()}) "
-                  f"travel ≤ {s.constraints.travel_limit}; {int(o.feasible.sum())} of {len(o.designs)} grid designs "
+        cons = s.constraints
+        parts = []
+        if cons.travel_limit is not None:
+            parts.append(f"travel ≤ {cons.travel_limit * 1e3:g} mm" + (
+                f" (the travel surface's largest value over the domain, {o.scaling.f2_max * 1e3:.1f} mm, stays below "
+                "it: it cannot bind and is left out of the search)"
+                if binding(cons, o.scaling).travel_limit is None else ""))
+        if cons.exposure_hours is not None:
+            parts.append(f"A(8) ≤ {cons.a8_limit} m/s² after {cons.exposure_hours:g} h "
+                         f"(a_w ≤ {cons.a_w_limit():.4g} m/s²)")
+        lines += [f"Constraints on: {'; '.join(parts)}; {int(o.feasible.sum())} of {len(o.designs)} grid designs "
                   "feasible.", ""]
     lines += ["## The weight of maximum compromise and its optimum", "",
               f"w = {c.w:.4f} (the paper: {PAPER_WEIGHT}); {describe(c.x)}; objective {c.value:.4f}.",

@@ -102,6 +102,21 @@ def test_a_travel_limit_is_respected(surfaces):
     assert held.f2 <= limit + 1e-8 and held.f1 > free.f1
 
 
+def test_a_travel_limit_the_surface_never_reaches_is_left_out_of_the_search(surfaces):
+    """A limit above the travel surface's largest value cannot bind: the search drops it (and finds
+    the free optimum); one the surface reaches stays."""
+    from pipeline.optimise import binding
+
+    acc, travel = surfaces
+    sc = obj.Scaling.over_domain(acc, travel)
+    loose = obj.Constraints(travel_limit=sc.f2_max * 1.02)
+    assert binding(loose, sc).travel_limit is None
+    assert obj.maximise(1.0, acc, travel, sc, cons=loose).x == pytest.approx(obj.maximise(1.0, acc, travel, sc).x,
+                                                                              abs=1e-6)
+    tight = obj.Constraints(travel_limit=sc.f2_max * 0.995)  # within the 1 % margin: kept
+    assert binding(tight, sc) == tight
+
+
 def test_exposure_limit_from_the_directive():
     # A(8) = a_w √(T/8 h) = 1.15 m/s² for T = 2 h allows a_w = 2.3 m/s²
     assert obj.Constraints(exposure_hours=2.0).a_w_limit() == pytest.approx(2.3)
@@ -169,12 +184,11 @@ def test_optimise_takes_the_identified_seat_then_appendix_a_with_a_note(tmp_path
     assert alone.returncode == 0, alone.stderr
     assert "no identified seat" in alone.stderr and "appendix-a" in alone.stderr
     report = (tmp_path / "out/optimisation/report.md").read_text(encoding="utf-8")
-    assert "travel ≤ 0.12" in report and "paper-fit" in report
+    assert "travel ≤ 120 mm" in report and "paper-fit" in report
     # an identified seat (here: Appendix A with a larger effective area, a seat the paper never had)
     ident = tmp_path / "out/identification"
     ident.mkdir(parents=True)
-    (ident / "parameters.toml").write_text(seat.dumps(seat.modified().replace(A_ef=7.6e-3, name="identified")),
-                                           encoding="utf-8")
+    seat.save(seat.modified().replace(A_ef=7.6e-3, name="identified"), ident / "parameters.toml")
     found = _optimise_in(tmp_path, "--no-travel-limit", "--wnp", "flat", "--out", "out/opt2")
     assert found.returncode == 0, found.stderr
     assert "no identified seat" not in found.stderr
@@ -183,7 +197,7 @@ def test_optimise_takes_the_identified_seat_then_appendix_a_with_a_note(tmp_path
     report = (tmp_path / "out/opt2/report.md").read_text(encoding="utf-8")
     assert "Constraints on" not in report and "(flat," in report
     # a seat without a reservoir has nothing to optimise: one line, exit 2
-    (ident / "parameters.toml").write_text(seat.dumps(seat.conventional()), encoding="utf-8")
+    seat.save(seat.conventional(), ident / "parameters.toml", overwrite=True)
     bad = _optimise_in(tmp_path, "--out", "out/opt3")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "no reservoir" in bad.stderr
 

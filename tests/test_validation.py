@@ -394,8 +394,13 @@ def test_summary_json_round_trips_and_agrees_with_the_human_summary(validated):
     # every check, with the status checks.txt prints, and a limit and its source wherever there is a verdict
     assert [c.status for c in s.checks] == _checks_txt_statuses(root / "val")
     assert s.counts == {k: [c.status for c in s.checks].count(k) for k in ("pass", "FAIL", "gap", "n/a", "report")}
-    judged = [c for c in s.checks if c.status in ("pass", "FAIL")]
+    judged = [c for c in s.checks if c.status in ("pass", "FAIL", "gap")]
     assert judged and all(c.limit and c.source for c in judged), [c.name for c in judged if not c.limit or not c.source]
+    # the paper's Table 1 from stated assumptions: its six figures, each gap's cause stated
+    assert s.paper is not None and [r.figure for r in s.paper.figures] == [
+        f"{e} {q}" for e in ("WNP", "EM3", "EM6") for q in ("SEAT", "travel")]
+    assert all((r.status == "gap") == (r.gap is not None) for r in s.paper.figures)
+    assert {a.name for a in s.paper.assumptions} == {"WNP lp_hz", "WNP rms", "conventional δ_d"}
     # every parameter with its SI unit, and its display unit's conversion (1 L/(s bar) = 1e-8 m³/(s Pa))
     assert [p.name for p in s.parameters] == list(NUMERIC)
     C = next(p for p in s.parameters if p.name == "C")
@@ -513,6 +518,7 @@ def test_the_report_in_a_real_browser(validated):
     assert rows["check-table"] == 1 + checks_txt
     assert rows["parameter-table"] == 1 + len(seat.parameters.NUMERIC)
     assert rows["table1"] == 1 + 3
+    assert rows["paper-reproduction"] == 1 + 6  # the paper's six simulated Table 1 figures
     assert rows["inputs"] == 1 + shaker + damping + 3  # and the parameter file, its covariance, the limits
 
 
