@@ -2,8 +2,9 @@
 
 The component stages identify each force law on its own test; the shaker runs then show what the
 assembled model still misses (on the virtual rig, the shear mechanism's inertia, which eq. 2
-omits). This stage starts from the component-identified set and fits at most the parameters
-the training runs determine (:func:`identifiability`), each held to its component value by its
+omits; on its paper-like plant, the pivots' viscous damping, which the damper test cannot see).
+This stage starts from the component-identified set and fits at most the parameters the training
+runs determine (:func:`identifiability`), each held to its component value by its
 standard error (a value no stage identifies, by its assumption's σ), so that it moves only as far
 as the shaker data demand.
 
@@ -48,8 +49,11 @@ CORRELATION_MAX = 0.95  # and no chosen candidate is more correlated with it tha
 # the candidates: name -> (finite-difference step [SI], assumption σ for one no stage identifies)
 # m_sh: the mechanism's inertia eq. 2 omits (0 in the paper's model); its scale, like m_s's, is
 # half of Appendix A's m_s (7 kg): a scissors' links and rollers weigh a few kilograms
+# d_p: the pivots' and guides' viscous damping beside the damper (0 in the paper's model); its scale
+# a quarter of Appendix A's damper in z, d1/δ_d² ≈ 609 N s/m: a mechanism dissipates less than its damper
 CANDIDATES: dict[str, tuple[float, float | None]] = {
-    "m_sh": (0.25, 3.5), "m_s": (0.25, 3.5), "d1": (0.01, None), "k_ff": (0.01, None), "A_ef": (0.002, None)}
+    "m_sh": (0.25, 3.5), "m_s": (0.25, 3.5), "d_p": (5.0, 150.0), "d1": (0.01, None), "k_ff": (0.01, None),
+    "A_ef": (0.002, None)}
 RELATIVE_STEP = {"d1", "k_ff", "A_ef"}  # steps given as a fraction of the value
 
 
@@ -376,8 +380,10 @@ def _stderr(p: seat.SeatParameters, runs: list[Run], chosen: list[str], priors: 
 def _fit(p: seat.SeatParameters, runs: list[Run], chosen: list[str], priors: dict[str, Prior],
          scale: tuple[float, float]) -> lmfit.minimizer.MinimizerResult:
     params = lmfit.Parameters()
-    for n in chosen:
-        params.add(n, value=getattr(p, n), min=0.0, max=admissible.ceiling(n))
+    for n in chosen:  # a start on the bound 0 (m_sh, d_p) moves in by one difference step: the
+        # trust region of least_squares' "trf" shrinks with the distance to a bound, and from 1e-10
+        # its first steps are too short to pass ftol, so the fit would end where it began
+        params.add(n, value=max(getattr(p, n), _step(n, p)), min=0.0, max=admissible.ceiling(n))
 
     def residual(values: lmfit.Parameters) -> np.ndarray:
         trial = p.replace(**{n: values[n].value for n in chosen}) if chosen else p

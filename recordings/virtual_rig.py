@@ -435,7 +435,7 @@ def _attachments(truth: Truth, config: RigConfig, run: Run) -> dict[str, bytes]:
 
 def _same_truth(had: object, wanted: str) -> bool:
     """Whether a manifest's truth (TOML text) is the wanted one: the same values, a parameter
-    added since (m_sh) counted at its model default."""
+    added since (m_sh, d_p) counted at its model default."""
     if not isinstance(had, str):
         return False
     try:

@@ -61,8 +61,8 @@ def buffers(v: Mapping[str, float]) -> Problems:
 
 
 def masses(v: Mapping[str, float]) -> Problems:
-    """Eqs. 2, 12: a positive load and gravity, a suspension mass >= 0."""
-    return _positive(v, "m", "g") + _non_negative(v, "m_s", "m_sh")
+    """Eqs. 2, 12: a positive load and gravity, a suspension mass, mechanism inertia and pivot damping >= 0."""
+    return _positive(v, "m", "g") + _non_negative(v, "m_s", "m_sh", "d_p")
 
 
 def gas(v: Mapping[str, float]) -> Problems:
@@ -107,6 +107,7 @@ RANGES = {  # (lowest, highest), SI, and where the bounds come from
     "m": (0.0, 500.0, "a seat's load: ISO 7096 tests 50-120 kg; at most 500 kg"),
     "m_s": (0.0, 100.0, "the suspension's moving parts, under 100 kg"),
     "m_sh": (0.0, 100.0, "the suspension's moving parts, under 100 kg"),
+    "d_p": (0.0, 1.0e4, "a mechanism's own damping, under 16 x Appendix A's damper in z (d1/δ_d² ≈ 609 N s/m)"),
     "g": (9.7, 9.9, "gravity at the Earth's surface, 9.78-9.83 m/s^2"),
     "p0": (5.0e4, 2.0e5, "ambient pressure from 5000 m altitude to a deep mine (about 1.6 bar at 4 km)"),
     "kappa": (1.0, 5.0 / 3.0, "the ratio of specific heats, at most 5/3 (a monatomic gas)"),

@@ -102,7 +102,8 @@ def _shaker_rates(y, a_s, P):
 
     INERTIA_RATIO = M/(M + m_sh) adds the shear mechanism's inertia m_sh moving with z (1 in the
     paper's model; docs/model.md, departure 8): (M + m_sh) z̈ = ΣF - c_plant ż - M g - M ẍ_s, with
-    C_PLANT a viscous force only a virtual plant has (0 in the model).
+    C_PLANT the viscous damping beside the damper, the model's d_p (departure 9) and a virtual
+    plant's own (0 in the paper's model).
     """
     z, v, F, p_as, p_add, m_as, m_add = y
     F_dot, p_as_dot, p_add_dot, mdot = _gas_rates(z, v, F, p_as, p_add, m_as, m_add, P)

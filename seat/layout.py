@@ -18,7 +18,7 @@ DERIVED = (
     "M_tot",  # kg, load + m_s, the mass the shaker's equation of motion divides by (eq. 2)
     "reservoir",  # 1 with the reservoir and throttle fitted, 0 without
     "inertia_ratio",  # M/(M + m_sh + the plant's shear inertia): 1 in the paper's model (eq. 2)
-    "c_plant",  # N s/m, a viscous force beside the damper that only a plant has (0 in the model)
+    "c_plant",  # N s/m, viscous damping beside the damper: the model's d_p and a plant's own (0 in the paper)
 )
 PARAMETERS: tuple[str, ...] = NUMERIC + DERIVED
 P_INDEX: dict[str, int] = {name: k for k, name in enumerate(PARAMETERS)}
@@ -26,7 +26,7 @@ N_PARAMS = len(PARAMETERS)
 
 # fields the kernel does not read: the load ``m`` enters as M_tot = load + m_s, and a simulation's
 # load is an argument (default p.m), so a change of m reaches the kernel only through M_tot
-READ_THROUGH_DERIVED = {"m": "M_tot", "m_s": "M_tot", "m_sh": "inertia_ratio"}
+READ_THROUGH_DERIVED = {"m": "M_tot", "m_s": "M_tot", "m_sh": "inertia_ratio", "d_p": "c_plant"}
 
 # y = (z, v, F_ff, p_as, p_add, m_as, m_add): relative displacement [m] and velocity [m/s]
 # (eq. 2), friction force [N] (eq. 8), pressures [Pa] (eqs. 13, 15), air masses [kg] (the

@@ -87,6 +87,12 @@ class SeatParameters:
     m_sh: float = field(default=0.0, metadata={
         "unit": "kg", "text": "effective inertia of the shear mechanism moving with z (not in the paper)",
         "source": "model: 0, the paper's eq. 2 has no mechanism inertia; set by the refinement on the shaker runs"})
+    # viscous damping beside the damper (eq. 2 extended; docs/model.md, departure 9): 0 is the paper's model
+    d_p: float = field(default=0.0, metadata={
+        "unit": "N s/m", "text": "viscous damping of the mechanism's pivots and guides in z, beside the damper "
+                                 "(not in the paper)",
+        "source": "model: 0, the paper's eq. 2 damps only through the damper; set by the refinement on the "
+                  "shaker runs"})
     reservoir: bool = field(default=False, metadata={"unit": "", "text": "reservoir and throttle fitted"})
     name: str = field(default="custom", metadata={"unit": "", "text": "name of the seat"})
 

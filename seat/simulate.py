@@ -10,7 +10,7 @@ Both return a DataFrame indexed by time [s] (``df.attrs["units"]`` gives each co
     m_as, m_add [kg]          air masses (m_add NaN without reservoir)
     mdot [kg/s]  throttle mass flow into the air spring
     T_as, T_add [K]           air temperatures
-    F_total [N]  (prescribed motion only) F_as + F_d + F_ff + F_b, what the load cell reads
+    F_total [N]  (prescribed motion only) F_as + F_d + F_ff + F_b - d_p ż, what the load cell reads
 
 Integration step: ``substeps`` SSP-RK3 steps per input sample; by default the smallest number that
 keeps the step h at or below :data:`DEFAULT_MAX_STEP`, which ``tests/test_simulator.py`` shows to
@@ -63,7 +63,8 @@ def parameter_vector(p: SeatParameters, load_mass: float, switch_off: Iterable[s
 
     ``shear_inertia`` [kg] is a plant's shear-mechanism mass moving with z beyond the model's own
     ``p.m_sh`` (the paper's model has neither); ``extra_damping`` [N s/m] a plant's viscous force
-    beside the damper. The virtual rig's plants set them; the model leaves them 0.
+    beside the damper beyond the model's own ``p.d_p``. The virtual rig's plants set them; the model
+    leaves them 0.
     """
     off = set(switch_off)
     unknown = off - set(SWITCHES)
@@ -77,7 +78,7 @@ def parameter_vector(p: SeatParameters, load_mass: float, switch_off: Iterable[s
     values = {name: float(getattr(p, name)) for name in NUMERIC}
     m_tot = load_mass + p.m_s
     values |= {"M_tot": m_tot, "reservoir": 1.0 if p.reservoir else 0.0,
-               "inertia_ratio": m_tot / (m_tot + p.m_sh + shear_inertia), "c_plant": float(extra_damping)}
+               "inertia_ratio": m_tot / (m_tot + p.m_sh + shear_inertia), "c_plant": p.d_p + float(extra_damping)}
     for component in off:
         values |= dict.fromkeys(SWITCHED_OFF[component], 0.0)
     P = np.array([values[name] for name in layout.PARAMETERS])  # every slot by name: none is left 0
@@ -212,6 +213,6 @@ def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: floa
     kernel.run_prescribed(P, z_in, np.ascontiguousarray(v_in), float(fs), n_sub, y0, out)
     _check_finite(out, "z")
     df = _frame(out, fs, n_sub)
-    df["F_total"] = df["F_as"] + df["F_d"] + df["F_ff"] + df["F_b"]
+    df["F_total"] = df["F_as"] + df["F_d"] + df["F_ff"] + df["F_b"] - p.d_p * df["z_dot"]  # the pivots' (eq. 2 ext.)
     df.attrs["units"]["F_total"] = UNITS["F_total"]
     return df

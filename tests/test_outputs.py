@@ -110,7 +110,7 @@ def test_an_unwritable_output_is_refused_before_computing(tmp_path, tiny_disk, w
     out = tiny_disk[where] / "out"
     extra = {"identify": ["--recordings", tmp_path], "validate": ["--recordings", tmp_path, "--parameters",
                                                                  seat.save(seat.modified(), tmp_path / "p.toml")],
-             "optimise": ["--serial", "--grid", "3"]}[command]
+             "optimise": ["--serial", "--grid", "3", "--parameters", "appendix-a"]}[command]
     res = run_pipeline(command, *extra, "--out", out, timeout=60)
     _one_line_exit_2(res, str(out), fragment)
 

@@ -1,7 +1,8 @@
 """The refinement on the shaker runs' training split (identification/refinement.py).
 
 Plants unlike the model's defaults: one equal to the model (sensor noise only), one with the
-virtual rig's 4 kg shear inertia and its whole sensor chain. The component set is the plant's
+virtual rig's 4 kg shear inertia and its whole sensor chain, and the paper-like plant (pivot
+damping beside the damper, compliant guide mounts, no shear inertia; docs/paper.md §6). The component set is the plant's
 own truth, each identified value given a 1 % standard error (a fixture's choice: the virtual
 rig's identification reaches 0.004-0.14 %, which would pin them harder still). Shaker runs of
 80 s (the campaign's are 180 s) keep the file quick; the refinement needs 8 Welch segments.
@@ -9,6 +10,7 @@ rig's identification reaches 0.004-0.14 %, which would pin them harder still). S
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -18,7 +20,7 @@ import pytest
 import recordings
 import seat
 from identification import refinement
-from recordings.virtual_rig import RigConfig, Truth, plan, record
+from recordings.virtual_rig import PAPER_LIKE, RigConfig, Truth, plan, record, with_guide_bushing
 from seat.parameters import dumps
 
 SECONDS = 80.0  # 9 Welch segments of 16 s: the refinement needs 8
@@ -61,6 +63,16 @@ def shear_inertia(tmp_path_factory):
     return root, paths, _component_file(root / "component.toml", seat.conventional())
 
 
+@pytest.fixture(scope="module")
+def paper_like(tmp_path_factory):
+    """The component set is what the component tests of this plant measure: the friction through
+    the compliant mounts (k_ff in series with them), the damper alone (its d1 without the pivots)."""
+    root = tmp_path_factory.mktemp("paper_like")
+    paths = _record(root / "rec", RigConfig.paper_like(), TRAINING)
+    measured = with_guide_bushing(seat.conventional(), PAPER_LIKE["guide_bushing"])
+    return root, paths, _component_file(root / "component.toml", measured)
+
+
 def test_the_training_split_is_run_1_of_each_excitation_at_the_reference(model_equal):
     _, paths, _ = model_equal
     chosen = refinement.training_runs(paths, "conventional", 100.0)
@@ -88,6 +100,24 @@ def test_on_the_shear_inertia_plant_it_recovers_the_inertia_within_20_percent(sh
     # the effective inertia at the seat, load + m_s + m_sh, against the plant's 100 + 7 + 4 kg
     assert 100 + r.refined.m_s + r.refined.m_sh == pytest.approx(100 + 7.0 + truth, rel=0.20)
     assert r.residual_rms[0] < r.start_rms[0] / 5  # the spectral error it was fitted to has gone
+
+
+def test_on_the_paper_like_plant_it_finds_the_pivot_damping_and_leaves_the_damper(paper_like):
+    """docs/model.md departure 9. The damper test sees the damper alone, so the extra damping the
+    shaker runs show is the mechanism's: the refinement must put it in d_p, not in d1. Limits,
+    set before the run: d_p within 25 % of the plant's 75 N s/m (the shear-inertia test's 20 %,
+    widened for a term the shaker runs know less well than an inertia, whose effect grows with
+    frequency) and within 3 of its own standard errors; d1 within 1 of its component standard
+    error; no inertia found where the plant has none (m_sh within 2 of its standard errors of 0)."""
+    _, paths, component = paper_like
+    r = refinement.refine(component, paths)
+    truth = PAPER_LIKE["extra_damping"]
+    assert "d_p" in r.chosen, r.why
+    assert r.refined.d_p == pytest.approx(truth, rel=0.25), (r.refined.d_p, r.stderr.get("d_p"), r.why)
+    assert abs(r.refined.d_p - truth) <= 3 * r.stderr["d_p"], (r.refined.d_p, r.stderr["d_p"])
+    assert abs(r.refined.d1 - r.priors["d1"].value) <= r.priors["d1"].sigma, r.refined.d1
+    assert r.refined.m_sh <= 2 * r.stderr.get("m_sh", math.inf), (r.refined.m_sh, r.stderr.get("m_sh"))
+    assert not r.disagreeing(), r.asked
 
 
 def test_a_changed_held_out_run_changes_no_refined_parameter(model_equal, tmp_path):

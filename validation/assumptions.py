@@ -27,9 +27,9 @@ from validation.shaker import seat_for, simulate_run
 from validation.table1 import Condition
 
 STEP = 0.10  # each assumption moved by +10 %
-# the load, constants, standards, the model's own terms (m_sh: 0 is the paper's model, a move of
-# +10 % of it none; the refinement sets it from the shaker runs)
-NOT_ASSUMPTIONS = ("m", "g", "kappa", "R", "rho_norm", "T_norm", "r_lam", "m_sh")
+# the load, constants, standards, the model's own terms (m_sh, d_p: 0 is the paper's model, a move
+# of +10 % of it none; the refinement sets them from the shaker runs)
+NOT_ASSUMPTIONS = ("m", "g", "kappa", "R", "rho_norm", "T_norm", "r_lam", "m_sh", "d_p")
 
 
 @dataclass(frozen=True)
