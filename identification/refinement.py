@@ -93,8 +93,8 @@ class Refinement:
     priors: dict[str, Prior]
     chosen: list[str]
     why: dict[str, str]  # candidate -> why it was chosen or left out
-    shaker_sigma: dict[str, float]  # σ of each candidate from the shaker runs alone (all candidates jointly)
-    correlation: np.ndarray  # of the candidates from the shaker runs alone, CANDIDATES' order
+    shaker_sigma: dict[str, float]  # σ of each from the shaker runs, every other candidate free within its prior
+    correlation: np.ndarray  # of the candidates from the shaker runs and their priors, CANDIDATES' order
     stderr: dict[str, float]  # σ of each chosen value after the fit (shaker runs and priors)
     residual_rms: tuple[float, float]  # (seat acceleration, deflection) log residuals' r.m.s. at the fit
     start_rms: tuple[float, float]  # the same at the component set
@@ -258,8 +258,9 @@ def _inverse(fisher: np.ndarray, unit: np.ndarray) -> np.ndarray:
 def identifiability(p: seat.SeatParameters, runs: list[Run], priors: dict[str, Prior],
                     scale: tuple[float, float]
                     ) -> tuple[list[str], dict[str, float], np.ndarray, dict[str, str]]:
-    """Which candidates the training runs determine: (chosen, σ from the shaker runs alone,
-    their correlation matrix, why each was chosen or not). A candidate enters, most informative
+    """Which candidates the training runs determine: (chosen, σ of each from the shaker runs with
+    the others free within their priors, the correlation matrix with every prior, why each was
+    chosen or not). A candidate enters, most informative
     first, when the shaker runs alone know it to DETERMINED of its prior σ and it is correlated
     with no chosen one beyond CORRELATION_MAX (within the set it would join)."""
     names = [n for n in CANDIDATES if n in priors]
@@ -267,8 +268,11 @@ def identifiability(p: seat.SeatParameters, runs: list[Run], priors: dict[str, P
     base = np.concatenate([a / scale[0], z / scale[1]])
     J = _jacobian(p, runs, names, scale, base)
     fisher = J.T @ J
-    cov = _inverse(fisher, np.array([priors[n].sigma for n in names]))
-    sigma = {n: float(math.sqrt(max(cov[k, k], 0.0))) for k, n in enumerate(names)}
+    sigma0 = np.array([priors[n].sigma for n in names])
+    # what the runs know of each with the others free within their priors (all free at once is
+    # singular: d_p and d1 both damp in proportion to ż), and the correlations with every prior
+    sigma = {n: _sigma_of(_others(fisher, sigma0, k)[0]) for k, n in enumerate(names)}
+    cov = _inverse(fisher + np.diag(sigma0**-2.0), sigma0)
     d = np.sqrt(np.clip(np.diag(cov), 1e-300, None))
     corr = cov / np.outer(d, d)
     marginal = {n: 1.0 / math.sqrt(fisher[k, k]) if fisher[k, k] > 0 else math.inf for k, n in enumerate(names)}
@@ -301,7 +305,12 @@ def disagreements(sensitivity: np.ndarray, names: list[str], residual: tuple[np.
     with every other candidate free to move within its prior: (Δ_i, σ_i) from one Gauss-Newton
     step of the whole set with i's own prior left out, (JᵀWJ + P_i)⁻¹ (JᵀWr + P_i d), W the
     residual scale's, P_i the other priors' precisions, d the offsets from them. A move the
-    component test excludes is a structure error the refinement cannot fit."""
+    component test excludes is a structure error the refinement cannot fit.
+
+    Solved by eliminating the others (a Schur complement), whose matrix the priors keep well
+    conditioned: i's own block may be nearly singular when another candidate does what i does
+    (d_p and d1 both damp in proportion to ż), and then i is known only as well as that other
+    candidate's prior allows, a large but finite σ_i. (nan, inf) where the runs do not see i."""
     r = np.concatenate(residual)
     w = np.concatenate([np.full(residual[0].size, scale[0] ** -2), np.full(residual[1].size, scale[1] ** -2)])
     fisher = sensitivity.T @ (w[:, None] * sensitivity)
@@ -309,13 +318,32 @@ def disagreements(sensitivity: np.ndarray, names: list[str], residual: tuple[np.
     sigma0 = np.array([priors[n].sigma for n in names])
     offset = np.array([getattr(p, n) - priors[n].value for n in names])
     out = {}
+    rhs = gradient + sigma0**-2.0 * offset  # i's own entry has no prior term: _others leaves it out
     for k, n in enumerate(names):
-        precision = sigma0**-2.0
-        precision[k] = 0.0
-        cov = _inverse(fisher + np.diag(precision), sigma0)
-        step = -cov @ (gradient + precision * offset)
-        out[n] = (float(step[k]), float(math.sqrt(cov[k, k])) if np.isfinite(cov[k, k]) else math.inf)
+        schur, o, solved = _others(fisher, sigma0, k, rhs)
+        sigma = _sigma_of(schur)
+        out[n] = (float(-(gradient[k] - fisher[o, k] @ solved) / schur) if math.isfinite(sigma) else math.nan, sigma)
     return out
+
+
+def _sigma_of(information: float) -> float:
+    """The standard error an information (precision) gives; inf where it is none."""
+    return information**-0.5 if np.isfinite(information) and information > 0 else math.inf
+
+
+def _others(fisher: np.ndarray, sigma0: np.ndarray, k: int, rhs: np.ndarray | None = None
+            ) -> tuple[float, list[int], np.ndarray]:
+    """Candidate k's information once every other candidate is free within its prior σ (sigma0):
+    the Schur complement F_kk - F_ko (F_oo + P_o)⁻¹ F_ok, the others' indices o, and
+    (F_oo + P_o)⁻¹ rhs_o (zeros without ``rhs``). Solved in units of the priors, which keep
+    F_oo + P_o well conditioned however alike two candidates are."""
+    o = [j for j in range(len(sigma0)) if j != k]
+    A = fisher[np.ix_(o, o)] + np.diag(sigma0[o] ** -2.0)
+    u = sigma0[o]
+    b = np.column_stack([fisher[o, k], np.zeros(len(o)) if rhs is None else rhs[o]])
+    with np.errstate(all="ignore"):
+        x = np.linalg.solve(A * np.outer(u, u), b * u[:, None]) * u[:, None]
+    return float(fisher[k, k] - fisher[o, k] @ x[:, 0]), o, x[:, 1]
 
 
 def refine(parameters: Path, training: list[Path], start: seat.SeatParameters | None = None) -> Refinement:

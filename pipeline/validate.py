@@ -302,7 +302,7 @@ def _assumptions_md(assumed: list[Assumption]) -> list[str]:
 
 def refinement_md(r: Refinement) -> list[str]:
     """The report's refinement section: the training split, the candidates and why each was chosen
-    or not, their correlation from the shaker runs alone, the refined values and their moves."""
+    or not, their correlation, the refined values and their moves."""
     out = ["## Refinement on the shaker runs' training split", "",
            f"Training runs: {', '.join(f'`{p.name}`' for p in r.training)} ({r.bands} coherent band values; "
            f"{r.evaluations} simulations of the split, {r.seconds:.1f} s). Residuals: ln(simulated/measured) "
@@ -318,9 +318,10 @@ def refinement_md(r: Refinement) -> list[str]:
                    else ["–", "–", "–"])
         rows.append([f"{n} [{UNITS[n]}]", f"{pr.value:.6g}", f"{pr.sigma:.3g}", pr.source, f"{r.shaker_sigma[n]:.3g}",
                      *refined, r.why[n]])
-    out += md_table(["candidate", "start", "prior σ", "prior from", "σ from the shaker runs alone (all jointly)",
+    out += md_table(["candidate", "start", "prior σ", "prior from",
+                     "σ from the shaker runs (the others within their priors)",
                      "refined", "σ", "moved", "decision"], rows)
-    out += ["", "Correlation of the candidates from the shaker runs alone (all jointly):", "",
+    out += ["", "Correlation of the candidates from the shaker runs and their priors:", "",
             "| | " + " | ".join(r.names) + " |", "|---|" + "---|" * len(r.names)]
     out += [f"| {n} | " + " | ".join(f"{x:+.2f}" for x in row) + " |" for n, row in zip(r.names, r.correlation,
                                                                                        strict=True)]
