@@ -120,7 +120,10 @@ def test_the_refined_set_is_a_parameter_file_and_recovers_the_rigs_inertia(valid
     assert "pass   refinement, m_sh (no stage identifies it): within 3 σ of its assumption: 0 (assumption" in checks_txt
     # validated again, the refined file starts from the refined values with their σ, not from the assumptions
     table = tomllib.loads((root / "val" / REFINED).read_text())
-    assert table["identified"]["m_sh"]["stage"] == "refinement" and "m_s" not in table["not_identified"]
+    assert table["identified"]["m_sh"]["stage"] == "refinement" and "m_sh" not in table["not_identified"]
+    # the pivot damping this plant does not have: chosen, and found within 3 of its σ of 0
+    assert table["identified"]["d_p"]["stage"] == "refinement"
+    assert table["identified"]["d_p"]["value"] <= 3 * table["identified"]["d_p"]["stderr"]
     again = refinement.refine(root / "val" / REFINED, refinement.training_runs(
         sorted((root / "rec").glob("shaker_*.mcap")), "conventional", 100.0))
     assert again.priors["m_sh"].source == "component stage refinement"
