@@ -159,3 +159,34 @@ def test_a_training_run_without_its_channels_is_one_line(model_equal, tmp_path):
     message = r"refinement: .*bad\.mcap: channel 'z' required by a shaker test is missing"
     with pytest.raises(refinement.IdentificationError, match=message):
         refinement.refine(component, [bad])
+
+
+def test_what_the_residual_asks_is_the_gauss_newton_step_with_its_own_prior_left_out():
+    """disagreements() against the formula it states, (JᵀWJ + P_i)⁻¹(JᵀWr + P_i d), inverted
+    directly on a small well-conditioned problem; and on two candidates that act alike (d_p and
+    d1 both damp in proportion to ż), a finite σ set by the other's prior, where the direct
+    inverse is singular without it."""
+    rng = np.random.default_rng(3)
+    names = ["m_sh", "d_p", "d1"]
+    priors = {"m_sh": refinement.Prior(0.0, 3.5, "assumption"), "d_p": refinement.Prior(0.0, 150.0, "assumption"),
+              "d1": refinement.Prior(5960.0, 0.3, "component stage damper")}
+    p = seat.conventional().replace(m_sh=0.5, d_p=10.0)
+    J = rng.normal(size=(30, 3)) * np.array([0.01, 1e-3, 2e-4])
+    residual = (rng.normal(0, 0.02, 18), rng.normal(0, 0.02, 12))
+    scale = (0.02, 0.03)
+    got = refinement.disagreements(J, names, residual, scale, priors, p)
+    w = np.concatenate([np.full(18, scale[0] ** -2), np.full(12, scale[1] ** -2)])
+    r = np.concatenate(residual)
+    sigma0 = np.array([priors[n].sigma for n in names])
+    d = np.array([getattr(p, n) - priors[n].value for n in names])
+    for k, n in enumerate(names):
+        P = np.diag(np.where(np.arange(3) == k, 0.0, sigma0**-2.0))
+        cov = np.linalg.inv(J.T @ (w[:, None] * J) + P)
+        step = -cov @ (J.T @ (w * r) + P @ d)
+        assert got[n] == pytest.approx((step[k], math.sqrt(cov[k, k])), rel=1e-6), n
+    # d1's column is d_p's times 1/δ_d² (the damper's linear term in z): alone they are one direction
+    alike = J.copy()
+    alike[:, 2] = alike[:, 1] / p.delta_d**2
+    asked = refinement.disagreements(alike, names, residual, scale, priors, p)
+    # with d_p held by its 150 N s/m, d1 is known to about δ_d² · 150 (m_sh's share aside)
+    assert math.isfinite(asked["d1"][0]) and asked["d1"][1] == pytest.approx(p.delta_d**2 * 150.0, rel=0.2)
