@@ -68,9 +68,9 @@ identify: $(STAMP) $(if $(RECORDINGS),,recordings)
 validate: $(STAMP) $(if $(RECORDINGS),,recordings)
 	$(BIN)/python -m pipeline validate --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/validation $(if $(CAMPAIGN),--campaign $(CAMPAIGN)) $(if $(LIMITS),--limits $(LIMITS)) $(if $(NO_REFINE),--no-refine)
 
-# the second plant (docs/validation.md): no shear inertia, 150 N s/m of pivot damping the model
-# lacks; recorded, identified and validated under data/second_plant and out/second_plant (about 4
-# minutes); exit 1 when a held-out check fails there, as the report says by how much
+# the second plant (docs/validation.md): no shear inertia, 150 N s/m of pivot damping beside the
+# damper (the model's d_p, which the refinement fits); recorded, identified and validated under
+# data/second_plant and out/second_plant (about 80 s); exit 1 when a check fails there
 SECOND_PLANT := data/second_plant
 second-plant: $(STAMP)
 	$(BIN)/python -m pipeline recordings --out $(SECOND_PLANT) --seed $(SEED) --no-shear-inertia --extra-damping 150
