@@ -106,7 +106,8 @@ class Refinement:
 
     def disagreeing(self) -> list[str]:
         """Component-stage values the shaker runs' remaining residual would move by more than
-        MOVE_LIMIT of the combined σ (shaker and component): the two tests disagree."""
+        MOVE_LIMIT of the combined σ (shaker and component): the two tests disagree. A value the
+        runs do not see (nan ± inf) is not among them: there is nothing to disagree with."""
         out = []
         for n, (delta, sigma) in self.asked.items():
             prior = self.priors[n]

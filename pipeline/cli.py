@@ -21,6 +21,7 @@ from validation.paper_table1 import CURRENT
 
 DEFAULT_RECORDINGS = Path("data/recordings")
 IDENTIFIED = Path("out/identification/parameters.toml")  # what make identify writes
+VALIDATED = Path("out/validation/parameters_refined.toml")  # make validate's refinement of it
 TRAVEL_LIMIT_MM = 120.0  # section 5: "the maximum value of suspension travel ... typically about 120 mm"
 
 
@@ -365,7 +366,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from pipeline.paper import Settings, run, write
     if args.realisations < 2:
         raise seat.ParameterError(f"--realisations: {args.realisations}; a spread needs at least 2")
-    if args.duration < 80:
+    if not (math.isfinite(args.duration) and args.duration >= 80):
         raise seat.ParameterError(f"--duration: {args.duration} s; checking an input against its class at "
                                   "0.25 Hz resolution needs at least 80 s")
     s = Settings(choices=replace(CURRENT, seeds=tuple(range(args.realisations)), duration=args.duration),
@@ -388,6 +389,23 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _identified_seat() -> Path | str:
+    """The seat ``optimise`` takes by default, said on stderr: make validate's refined set when it
+    refines the current identification (written after it), else the identification's, else the
+    paper's Appendix A."""
+    if VALIDATED.is_file() and IDENTIFIED.is_file() and VALIDATED.stat().st_mtime >= IDENTIFIED.stat().st_mtime:
+        print(f"note: optimising the validated seat, {VALIDATED} (the identification refined on the shaker runs)",
+              file=sys.stderr)
+        return VALIDATED
+    if IDENTIFIED.is_file():
+        print(f"note: optimising the identified seat, {IDENTIFIED} (not refined: make validate refines it)",
+              file=sys.stderr)
+        return IDENTIFIED
+    print(f"note: no identified seat at {IDENTIFIED} (make identify writes it); optimising the paper's "
+          "Appendix A seat (--parameters appendix-a)", file=sys.stderr)
+    return "appendix-a"
+
+
 def _cmd_optimise(args: argparse.Namespace) -> int:
     from optimisation.objective import Constraints
     from optimisation.sweep import connect
@@ -396,18 +414,15 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
 
     if args.grid < 3:
         raise seat.ParameterError(f"--grid: {args.grid} values per variable; a cubic surface needs at least 3")
-    if args.duration < 20:
+    if not (math.isfinite(args.duration) and args.duration >= 20):
         raise seat.ParameterError(f"--duration: {args.duration} s; WNP needs at least 20 s")
     if args.parameters is None:
-        args.parameters = str(IDENTIFIED) if IDENTIFIED.is_file() else "appendix-a"
-        if not IDENTIFIED.is_file():
-            print(f"note: no identified seat at {IDENTIFIED} (make identify writes it); optimising the paper's "
-                  "Appendix A seat (--parameters appendix-a)", file=sys.stderr)
+        args.parameters = str(_identified_seat())
     base = _parameters(args.parameters)
     if not base.reservoir:
         raise seat.ParameterError(f"--parameters {args.parameters}: the seat has no reservoir and throttle "
                                   "(reservoir = false); there is nothing to optimise")
-    if args.travel_limit_mm is not None and not args.travel_limit_mm > 0:
+    if args.travel_limit_mm is not None and not (math.isfinite(args.travel_limit_mm) and args.travel_limit_mm > 0):
         raise seat.ParameterError(f"--travel-limit-mm: {args.travel_limit_mm} mm; give a positive travel or "
                                   "--no-travel-limit")
     limit = None if args.no_travel_limit else args.travel_limit_mm * 1e-3
@@ -536,17 +551,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     opt = sub.add_parser("optimise", help="multi-criteria optimisation of the modified seat (paper section 5)")
     opt.add_argument("--parameters", default=None,
-                     help="the modified seat to optimise, a name or a file (default: the identified seat, "
-                     f"{IDENTIFIED}, else appendix-a with a note; appendix-a is the paper's Appendix A)")
+                     help="the modified seat to optimise, a name or a file (default, said on stderr: the "
+                     f"validated seat {VALIDATED} when it refines the current {IDENTIFIED}, else that "
+                     "identified seat, else appendix-a, the paper's Appendix A)")
     opt.add_argument("--grid", type=int, default=10, help="values per decision variable (default 10: 1000 designs)")
     opt.add_argument("--duration", type=float, default=120.0, help="seconds of WNP per design")
     opt.add_argument("--load", type=float, default=100.0, help="load mass [kg]")
     opt.add_argument("--seed", type=int, default=1, help="the WNP realisation")
     opt.add_argument("--exposure-hours", type=float, default=None,
                      help="constrain A(8) to 1.15 m/s² for this many hours of exposure a day")
-    opt.add_argument("--travel-limit-mm", type=float, default=TRAVEL_LIMIT_MM,
-                     help="constrain the peak-to-peak travel (default: the paper's 'about 120 mm', section 5)")
-    opt.add_argument("--no-travel-limit", action="store_true", help="no travel constraint")
+    travel = opt.add_mutually_exclusive_group()
+    travel.add_argument("--travel-limit-mm", type=float, default=TRAVEL_LIMIT_MM,
+                        help="constrain the peak-to-peak travel (default: the paper's 'about 120 mm', section 5)")
+    travel.add_argument("--no-travel-limit", action="store_true", help="no travel constraint")
     opt.add_argument("--wnp", choices=excitation.WNP_VARIANTS, default="paper-fit",
                      help="WNP's spectrum: the one reconstructed from the paper's Table 1 (docs/paper.md) or "
                      "flat acceleration calibrated to 71 mm")

@@ -196,10 +196,23 @@ def test_optimise_takes_the_identified_seat_then_appendix_a_with_a_note(tmp_path
     assert opt.A_ef == pytest.approx(7.6e-3)  # the identified seat was optimised, not Appendix A
     report = (tmp_path / "out/opt2/report.md").read_text(encoding="utf-8")
     assert "Constraints on" not in report and "(flat," in report
+    # make validate's refinement of that identification, written after it, is the seat taken; one
+    # older than the identification refines another and is passed over
+    validated = tmp_path / "out/validation/parameters_refined.toml"
+    validated.parent.mkdir(parents=True)
+    seat.save(seat.modified().replace(A_ef=7.6e-3, m_sh=3.0, name="refined"), validated)
+    refined = _optimise_in(tmp_path, "--out", "out/opt4")
+    assert refined.returncode == 0 and "optimising the validated seat" in refined.stderr, refined.stderr
+    assert seat.load(tmp_path / "out/opt4/optimum.toml").m_sh == pytest.approx(3.0)
+    os.utime(validated, (1.0, 1.0))  # older than the identification
+    stale = _optimise_in(tmp_path, "--out", "out/opt5")
+    assert stale.returncode == 0 and "optimising the identified seat" in stale.stderr, stale.stderr
+    assert seat.load(tmp_path / "out/opt5/optimum.toml").m_sh == 0.0
     # a seat without a reservoir has nothing to optimise: one line, exit 2
     seat.save(seat.conventional(), ident / "parameters.toml", overwrite=True)
     bad = _optimise_in(tmp_path, "--out", "out/opt3")
-    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "no reservoir" in bad.stderr
+    errors = [line for line in bad.stderr.splitlines() if not line.startswith("note: ")]
+    assert bad.returncode == 2 and len(errors) == 1 and "no reservoir" in errors[0], bad.stderr
 
 
 def test_an_existing_cluster_is_reached_by_its_address(monkeypatch):

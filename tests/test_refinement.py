@@ -107,15 +107,16 @@ def test_on_the_paper_like_plant_it_finds_the_pivot_damping_and_leaves_the_dampe
     shaker runs show is the mechanism's: the refinement must put it in d_p, not in d1. Limits,
     set before the run: d_p within 25 % of the plant's 75 N s/m (the shear-inertia test's 20 %,
     widened for a term the shaker runs know less well than an inertia, whose effect grows with
-    frequency) and within 3 of its own standard errors; d1 within 1 of its component standard
-    error; no inertia found where the plant has none (m_sh within 2 of its standard errors of 0)."""
+    frequency) and within 3 of its own standard errors; d1 not chosen, so at its damper test's
+    value (first written as "within 1 of its component standard error", which could not fail);
+    no inertia found where the plant has none (m_sh within 2 of its standard errors of 0)."""
     _, paths, component = paper_like
     r = refinement.refine(component, paths)
     truth = PAPER_LIKE["extra_damping"]
     assert "d_p" in r.chosen, r.why
     assert r.refined.d_p == pytest.approx(truth, rel=0.25), (r.refined.d_p, r.stderr.get("d_p"), r.why)
     assert abs(r.refined.d_p - truth) <= 3 * r.stderr["d_p"], (r.refined.d_p, r.stderr["d_p"])
-    assert abs(r.refined.d1 - r.priors["d1"].value) <= r.priors["d1"].sigma, r.refined.d1
+    assert "d1" not in r.chosen and r.refined.d1 == r.priors["d1"].value  # the damper test's d1 stays
     assert r.refined.m_sh <= 2 * r.stderr.get("m_sh", math.inf), (r.refined.m_sh, r.stderr.get("m_sh"))
     assert not r.disagreeing(), r.asked
 

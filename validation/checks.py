@@ -244,6 +244,12 @@ def refinement(r: Refinement) -> list[Check]:
             continue
         delta, sigma = r.asked[n]
         prior = r.priors[n]
+        if not (math.isfinite(delta) and math.isfinite(sigma)):  # the runs do not see it: nothing to judge
+            out.append(Check.not_applicable(
+                f"refinement, {n}: the shaker runs agree with its component test",
+                f"the shaker runs do not see {n} (with the other candidates free within their priors, its "
+                "information is none): nothing to compare with its component test"))
+            continue
         limit = MOVE_LIMIT * math.hypot(sigma, prior.sigma)
         out.append(Check(f"refinement, {n}: the shaker runs agree with its component test", abs(delta) <= limit,
                          f"the residual left asks {delta:+.4g} ± {sigma:.3g} {UNITS[n]} of {prior.value:.6g} "
