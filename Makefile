@@ -93,13 +93,14 @@ view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
 
 # the paper's section 5: a 10x10x10 sweep on a dask LocalCluster (SCHEDULER=address for a cluster),
 # response surfaces, eq. 21 over w, the Pareto front, Table 2 -> out/optimisation
-# the identified seat (out/identification, else Appendix A with a note; PARAMETERS=appendix-a for
-# the paper's), on the WNP reconstructed from the paper's Table 1, travel <= 120 mm (docs/paper.md)
+# the validated seat (out/validation/parameters_refined.toml, else out/identification, else Appendix
+# A; said on stderr; PARAMETERS=appendix-a for the paper's), on the WNP reconstructed from the
+# paper's Table 1, travel <= 120 mm (docs/paper.md)
 optimise: $(STAMP)
 	$(BIN)/python -m pipeline optimise --out out/optimisation $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(PARAMETERS),--parameters $(PARAMETERS))
 
 # the paper's own numbers from stated assumptions: sensitivity, reconstruction, predictions,
-# targets (docs/paper.md; about 10 minutes) into out/paper
+# targets (docs/paper.md; about 15 minutes) into out/paper
 paper: $(STAMP)
 	$(BIN)/python -m pipeline paper --out out/paper
 

@@ -540,7 +540,7 @@ def build_parser() -> argparse.ArgumentParser:
     view.set_defaults(func=_cmd_view)
 
     pap = sub.add_parser("paper", help="the paper's own numbers from stated assumptions: sensitivity, "
-                         "reconstruction, predictions (docs/paper.md; about 10 minutes)")
+                         "reconstruction, predictions (docs/paper.md; about 15 minutes)")
     pap.add_argument("--realisations", type=int, default=len(CURRENT.seeds),
                      help="input realisations averaged per figure")
     pap.add_argument("--duration", type=float, default=180.0, help="seconds per simulated run")

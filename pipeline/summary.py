@@ -19,7 +19,7 @@ from pathlib import Path
 
 from pipeline.provenance import Input, Provenance
 
-SCHEMA = "seat-rig/summary/1"
+SCHEMA = "seat-rig/summary/2"  # 2: the paper reproduction (paper), the gap status, d_p
 
 
 class SummaryError(ValueError):

@@ -194,7 +194,8 @@ def model_defaults() -> dict[str, float]:
 
 
 def named(name: str) -> SeatParameters:
-    """A shipped seat: ``conventional``, ``modified`` or ``section5_optimum``."""
+    """A shipped seat of seats.toml (:func:`named_seats`): ``conventional``, ``modified``,
+    ``section5_optimum``, ``appendix-a`` (= modified), ``conventional_paper_fit`` (docs/paper.md)."""
     path = _data_file("seats.toml")
     table = _read_toml(path)
     if name == "model" or name not in table:

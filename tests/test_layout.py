@@ -39,7 +39,7 @@ def test_every_field_moves_the_output(name):
     load = None if name in layout.READ_THROUGH_DERIVED else LOAD
     base = _run(p, load)
     # b and r_lam must keep b < r_lam < 1: move r_lam towards b, the others by +1 % (-1 % where +1 %
-    # leaves the plausible range: g, at 9.81 of [9.7, 9.9]); a field whose default is 0 (m_sh) to 1 % of m_s
+    # leaves the plausible range: g, at 9.81 of [9.7, 9.9]); a field whose default is 0 (m_sh, d_p) to 1 % of m_s
     value = getattr(p, name)
     try:
         moved = p.replace(**{name: value - 0.01 * (value - p.b) if name == "r_lam"
