@@ -1,11 +1,17 @@
 # Every target installs what it needs first: a virtual environment in .venv with the exact
-# versions of requirements.lock. `make test` works on a fresh clone.
+# versions (and hashes) of requirements.lock, and where a target needs them the dask extra
+# (requirements-dask.lock: the optimisation's sweeps) and the dev extra (requirements-dev.lock:
+# pytest, xdist, ruff). `make test` works on a fresh clone.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed-$(shell cksum < requirements.lock | cut -d' ' -f1)
+PIP    := $(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes
+lockstamp = $(VENV)/.$(1)-$(shell cksum < $(2) | cut -d' ' -f1)
+STAMP  := $(call lockstamp,installed,requirements.lock)
+DASK   := $(call lockstamp,dask,requirements-dask.lock)
+DEV    := $(call lockstamp,dev,requirements-dev.lock)
 
-.PHONY: setup browser screenshot test bench coverage fuzz lint clean recordings identify validate view optimise paper paper-plant second-plant
+.PHONY: setup browser screenshot test bench coverage fuzz lint clean recordings identify validate view optimise paper paper-plant second-plant dist lock
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -14,13 +20,23 @@ setup: $(STAMP)
 
 $(STAMP): requirements.lock
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.lock
-	rm -f $(VENV)/.installed-*
+	$(PIP) -r requirements.lock
+	rm -f $(VENV)/.installed-* $(VENV)/.dask-* $(VENV)/.dev-*
+	touch $@
+
+$(DASK): $(STAMP) requirements-dask.lock
+	$(PIP) -r requirements-dask.lock
+	rm -f $(VENV)/.dask-*
+	touch $@
+
+$(DEV): $(STAMP) requirements-dev.lock
+	$(PIP) -r requirements-dev.lock
+	rm -f $(VENV)/.dev-*
 	touch $@
 
 # the suite on TEST_WORKERS processes (pytest-xdist), one test file to a worker at a time
 TEST_WORKERS ?= 2
-test: $(STAMP)
+test: $(DEV) $(DASK)
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # Debian's chromium, for the test that opens out/report.html in a real browser (the test skips
@@ -31,10 +47,10 @@ browser:
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends chromium; }
 
 # that browser test, keeping its screenshot of the report's first screen as docs/report.png
-screenshot: $(STAMP) browser
+screenshot: $(DEV) $(DASK) browser
 	SCREENSHOT=$(CURDIR)/docs/report.png $(BIN)/python -m pytest -q tests/test_validation.py -k real_browser
 
-bench: $(STAMP)
+bench: $(DASK)
 	$(BIN)/python -m bench
 
 # identification's accuracy and the coverage of its standard errors over 40 noise seeds (about
@@ -96,16 +112,28 @@ view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
 # the validated seat (out/validation/parameters_refined.toml, else out/identification, else Appendix
 # A; said on stderr; PARAMETERS=appendix-a for the paper's), on the WNP reconstructed from the
 # paper's Table 1, travel <= 120 mm (docs/paper.md)
-optimise: $(STAMP)
+optimise: $(DASK)
 	$(BIN)/python -m pipeline optimise --out out/optimisation $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(PARAMETERS),--parameters $(PARAMETERS))
 
 # the paper's own numbers from stated assumptions: sensitivity, reconstruction, predictions,
 # targets (docs/paper.md; about 15 minutes) into out/paper
-paper: $(STAMP)
+paper: $(DASK)
 	$(BIN)/python -m pipeline paper --out out/paper
 
-lint: $(STAMP)
+lint: $(DEV)
 	$(BIN)/ruff check .
+
+# the wheel (dist/seat_rig-VERSION-py3-none-any.whl): `pip install dist/seat_rig-*.whl` gives the
+# seat-rig command; extras: seat-rig[dask], seat-rig[dev]
+dist: $(STAMP)
+	rm -rf dist build
+	$(BIN)/python -m pip wheel --quiet --disable-pip-version-check --no-deps -w dist .
+	rm -rf build *.egg-info
+	@ls dist/*.whl
+
+# the three locks again from pyproject.toml's ranges, in fresh environments (tools/lock.py)
+lock:
+	$(PYTHON) tools/lock.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache

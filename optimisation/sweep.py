@@ -78,10 +78,19 @@ def warm(client, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: fl
     return time.perf_counter() - t0
 
 
+class DaskMissing(RuntimeError):
+    """dask.distributed is not installed: a one-line error naming the extra and --serial."""
+
+
 def connect(scheduler: str | None = None, workers: int = 2):
     """A dask client: on ``scheduler`` (or $DASK_SCHEDULER_ADDRESS) when given, else a LocalCluster
-    of ``workers`` single-threaded processes on this machine."""
-    from distributed import Client, LocalCluster
+    of ``workers`` single-threaded processes on this machine. Without the dask extra installed,
+    :class:`DaskMissing`."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise DaskMissing("the sweep's dask workers need the dask extra (pip install 'seat-rig[dask]'); "
+                          "or run it in this process with --serial") from None
 
     address = scheduler or os.environ.get(SCHEDULER_ENV)
     if address:

@@ -13,6 +13,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import seat
+from optimisation.sweep import DaskMissing
+from pipeline import __version__
 from recordings import RecordingError, excitation
 from recordings.folders import NEEDS, OutputError, claimed
 from seat.parameters import UNITS, dumps
@@ -459,8 +461,9 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
+def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     params = sub.add_parser("params", help="show or check seat parameter sets")
     psub = params.add_subparsers(dest="action", required=True)
@@ -623,10 +626,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """The command line: ``seat-rig`` when installed, ``python -m pipeline`` from a checkout."""
+    prog = "seat-rig" if Path(sys.argv[0]).name == "seat-rig" else "python -m pipeline"
+    args = build_parser(prog).parse_args(argv)
     try:
         return int(args.func(args))
-    except (seat.ParameterError, seat.InputError, RecordingError, UnitError, OutputError) as exc:
+    except (seat.ParameterError, seat.InputError, RecordingError, UnitError, OutputError, DaskMissing) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # the machine's, not the code's: a full disk, a folder made read-only
