@@ -14,7 +14,6 @@ import subprocess
 import sys
 from dataclasses import asdict, dataclass
 from datetime import UTC, datetime
-from importlib import metadata
 from pathlib import Path
 
 from recordings.manifest import sha256
@@ -48,13 +47,10 @@ class Provenance:
 
 
 def version() -> str:
-    """The package's version: installed metadata, else pyproject.toml's."""
-    try:
-        return metadata.version(PACKAGE)
-    except metadata.PackageNotFoundError:
-        text = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
-        line = next(ln for ln in text.splitlines() if ln.startswith("version"))
-        return line.split("=")[1].strip().strip('"')
+    """The package's version (``pipeline.__version__``, which pyproject.toml's metadata reads)."""
+    from pipeline import __version__
+
+    return __version__
 
 
 def commit(root: Path = ROOT) -> str | None:
