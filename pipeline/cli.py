@@ -1,4 +1,4 @@
-"""The command line: ``python -m pipeline COMMAND``.
+"""The command line: ``seat-rig COMMAND`` when installed, ``python -m pipeline COMMAND`` from a checkout.
 
 A user's mistake (a bad file, parameter or option) ends with one line on stderr naming what is
 wrong, and exit status 2; never a traceback.
@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -20,6 +22,7 @@ from recordings.folders import NEEDS, OutputError, claimed
 from seat.parameters import UNITS, dumps
 from seat.units import UnitError
 from validation.paper_table1 import CURRENT
+from validation.uncertainty import SAMPLES
 
 DEFAULT_RECORDINGS = Path("data/recordings")
 IDENTIFIED = Path("out/identification/parameters.toml")  # what make identify writes
@@ -35,6 +38,19 @@ def _parameters(source: str) -> seat.SeatParameters:
         raise seat.ParameterError(f"{source}: neither a seat name ({', '.join(seat.named_seats())}) "
                                   "nor an existing parameter file")
     return seat.load(source)
+
+
+def _parameter_file(source: str, out: Path) -> Path:
+    """``source`` as a file: a parameter file as it is; a named seat written beside ``out``
+    (``<out>/../seats/<name>.toml``, derived from the package's data, so rewriting it loses nothing)."""
+    if source not in seat.named_seats():
+        _parameters(source)  # the same one-line error for a missing file
+        return Path(source)
+    path = out.parent / "seats" / f"{source}.toml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(dumps(seat.named(source)), encoding="utf-8")
+    print(f"validating the named seat {source} (written to {path})", file=sys.stderr)
+    return path
 
 
 def _cmd_params_show(args: argparse.Namespace) -> int:
@@ -83,7 +99,7 @@ def _campaign(path: str | None):
     return None if path is None else campaign.load(path)
 
 
-def _cmd_check(args: argparse.Namespace) -> int:
+def _cmd_inspect(args: argparse.Namespace) -> int:
     from recordings import read
     from recordings.check import check, salvage
 
@@ -112,7 +128,7 @@ def _cmd_recordings(args: argparse.Namespace) -> int:
     from recordings.campaign import PAPER
     from recordings.virtual_rig import RigConfig, Truth, record_all
 
-    truth = Truth.from_modified(seat.load(args.truth) if args.truth else seat.modified())
+    truth = Truth.from_modified(_parameters(args.truth) if args.truth else seat.modified())
     config = RigConfig.for_campaign(_campaign(args.campaign) or PAPER, seed=args.seed)
     if args.plant == "paper-like":
         like = RigConfig.paper_like()
@@ -160,6 +176,10 @@ def _channel_numbers(items: list[str], flag: str) -> dict[str, float]:
 def _cmd_import_csv(args: argparse.Namespace) -> int:
     from recordings.csv_import import ColumnMap, CsvOptions, import_file
 
+    known = (_campaign(args.campaign).input_classes if args.campaign else excitation.CLASSES)
+    if args.excitation and args.excitation not in known:
+        raise RecordingError(f"--excitation {args.excitation}: not an excitation of "
+                             f"{args.campaign or 'ISO 7096 or the paper'} (known: {', '.join(known)})")
     options = CsvOptions(time=args.time, time_unit=args.time_unit, rate=args.rate, delimiter=args.delimiter,
                          decimal=args.decimal, skip_rows=args.skip_rows, units_row=args.units_row,
                          tolerance=args.tolerance, p0=args.p0, invert=tuple(args.invert), change=tuple(args.change),
@@ -284,12 +304,12 @@ def _validate(args: argparse.Namespace) -> int:
     from validation.limits import LimitsError
     from validation.limits import load as load_limits
     from validation.shaker import ValidationError
-    from validation.uncertainty import SAMPLES
 
     folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
     if not args.recordings:
         _virtual_rig_if_empty(folder)
-    parameters = Path(args.parameters) if args.parameters else args.identification / "parameters.toml"
+    parameters = _parameter_file(args.parameters, args.out) if args.parameters else \
+        args.identification / "parameters.toml"
     if not args.parameters:
         why = _stale(parameters, folder)
         if why:
@@ -300,7 +320,7 @@ def _validate(args: argparse.Namespace) -> int:
                 print(f"error: {exc}", file=sys.stderr)
                 return 2
     try:
-        samples = SAMPLES if args.samples is None else args.samples
+        samples = args.samples
         limits = load_limits(args.limits) if args.limits else None
         v = run(folder, parameters, samples=samples, campaign=_campaign(args.campaign), refined=not args.no_refine,
                 limits=limits)
@@ -342,10 +362,12 @@ def _cmd_view(args: argparse.Namespace) -> int:
         if not paths:
             raise RecordingError(f"{folder}: no recordings (.mcap) to view")
     p = None
-    if args.parameters.exists():
-        p = seat.load(args.parameters)
+    if args.parameters:
+        p = _parameters(args.parameters)
+    elif IDENTIFIED.exists():
+        p = seat.load(IDENTIFIED)
     else:
-        print(f"{args.parameters}: no identified parameter set (make identify); logging the recordings "
+        print(f"{IDENTIFIED}: no identified parameter set (make identify); logging the recordings "
               "without their simulation", file=sys.stderr)
     files = write_all(paths, args.out, p, progress=sys.stderr.isatty())
     print(f"{args.out}: {len(files)} .rrd files")
@@ -461,138 +483,189 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     return 0
 
 
+EXIT_STATUS = """exit status:
+  0  done; every check passed
+  1  done, but a check failed: the output says which, by how much (validate, inspect)
+  2  a user's mistake (a bad file, channel, parameter or option): one line on stderr names it"""
+
+SEAT_HELP = "a name ({names}) or a parameter file"
+DESCRIPTION = "Identification and validation of a passive seat suspension from its rig recordings."
+
+
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Each option's default after its help, unless the help says it in words (a default that is
+    computed, or none: an off switch, an empty list); descriptions and epilogs as written."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, [], argparse.SUPPRESS) or not action.option_strings:
+            return text
+        return text + " (default: %(default)s)"
+
+
+def _command(sub, name: str, summary: str, description: str | None = None) -> argparse.ArgumentParser:
+    """A subcommand with the project's help conventions (its description wrapped to 78 columns)."""
+    return sub.add_parser(name, help=summary, description=textwrap.fill(description or summary, 78), epilog=EXIT_STATUS,
+                          formatter_class=_HelpFormatter)
+
+
 def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-    params = sub.add_parser("params", help="show or check seat parameter sets")
-    psub = params.add_subparsers(dest="action", required=True)
-    show = psub.add_parser("show", help="print a parameter set as TOML (SI) with derived figures")
-    show.add_argument("source", help="a seat name (conventional, modified, ...) or a TOML file")
-    show.add_argument("--load", type=float, default=None, help="load mass [kg] for the derived figures")
+    from recordings.catalogue import KINDS
+
+    names = ", ".join(seat.named_seats())
+    seat_help = SEAT_HELP.format(names=names)
+    parser = argparse.ArgumentParser(prog=prog, description=DESCRIPTION,
+                                     epilog=EXIT_STATUS, formatter_class=_HelpFormatter)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
+                        help="print the version and exit")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    params = _command(sub, "params", "show or check seat parameter sets")
+    psub = params.add_subparsers(dest="action", required=True, metavar="ACTION")
+    show = _command(psub, "show", "print a parameter set as TOML (SI) with derived figures")
+    show.add_argument("source", metavar="SEAT", help=seat_help)
+    show.add_argument("--load", type=float, default=None, metavar="KG",
+                      help="load mass for the derived figures [kg] (default: the set's own m)")
     show.set_defaults(func=_cmd_params_show)
-    check = psub.add_parser("check", help="validate parameter files")
-    check.add_argument("files", nargs="+")
-    check.set_defaults(func=_cmd_params_check)
-    units = psub.add_parser("units", help="list every parameter with its SI unit")
+    pcheck = _command(psub, "check", "check parameter files: every value present, in range, in its unit")
+    pcheck.add_argument("files", nargs="+", metavar="FILE", help="parameter files (TOML)")
+    pcheck.set_defaults(func=_cmd_params_check)
+    units = _command(psub, "units", "list every parameter with its SI unit")
     units.set_defaults(func=_cmd_params_units)
 
-    check = sub.add_parser("check", help="describe recordings and list every problem found")
-    check.add_argument("files", nargs="+")
-    check.add_argument("--campaign", help="campaign file whose own excitations the shaker runs may name")
-    check.add_argument("--salvage", type=Path, metavar="DIR",
-                       help="read damaged recordings as far as they are whole, and write what is whole to DIR")
-    check.set_defaults(func=_cmd_check)
+    ins = _command(sub, "inspect", "describe recordings and list every problem found",
+                   "Describe each recording (its test, seat, load, channels, the integrity checks that applied) "
+                   "and list every problem found; exit 1 when a recording has one.")
+    ins.add_argument("files", nargs="+", metavar="RECORDING", help="recordings (.mcap) to inspect")
+    ins.add_argument("--campaign", metavar="FILE", help="campaign file whose own excitations the shaker runs may "
+                     "name (default: ISO 7096's and the paper's only)")
+    ins.add_argument("--salvage", type=Path, metavar="DIR",
+                     help="read damaged recordings as far as they are whole, and write what is whole to DIR "
+                     "(default: damaged recordings are reported, not read)")
+    ins.set_defaults(func=_cmd_inspect)
 
-    rec = sub.add_parser("recordings", help="record every test of the paper on the virtual rig")
-    rec.add_argument("--out", type=Path, default=DEFAULT_RECORDINGS)
-    rec.add_argument("--seed", type=int, default=1)
-    rec.add_argument("--truth", help="parameter file of the plant's (modified) seat; default Appendix A")
+    rec = _command(sub, "recordings", "record every test of the paper on the virtual rig")
+    rec.add_argument("--out", type=Path, default=DEFAULT_RECORDINGS, metavar="DIR", help="folder to record into")
+    rec.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the plant's noise and excitations")
+    rec.add_argument("--truth", metavar="SEAT", help=f"the plant's (modified) seat: {seat_help} "
+                     "(default: Appendix A's modified seat)")
     rec.add_argument("--ideal", action="store_true", help="no sensor effects, no shear inertia")
     for name in ("anti-alias", "offsets", "noise", "quantisation", "shear-inertia"):
         rec.add_argument(f"--no-{name}", action="store_true", help=f"switch the plant's {name} off")
     rec.add_argument("--extra-damping", type=float, default=None, metavar="N_S_PER_M",
-                     help="a viscous force in the plant's pivots beside the damper [N s/m] (the second plant)")
+                     help="a viscous force in the plant's pivots beside the damper [N s/m] (the second plant; "
+                     "default: none)")
     rec.add_argument("--plant", choices=("default", "paper-like"), default="default",
                      help="the plant's unmodelled effects: the default (4 kg of shear inertia) or those whose "
                      "departure from the model is the paper's seat's (docs/paper.md section 6)")
-    rec.add_argument("--shaker-seconds", type=float, default=None, help="duration of each shaker run")
-    rec.add_argument("--campaign", help="campaign file: seats, loads, excitations and runs to record "
-                     "(default: the paper's)")
-    rec.add_argument("--overwrite", action="store_true")
+    rec.add_argument("--shaker-seconds", type=float, default=None, metavar="SECONDS",
+                     help="duration of each shaker run (default: the campaign's)")
+    rec.add_argument("--campaign", metavar="FILE", help="campaign file: seats, loads, excitations and runs to "
+                     "record (default: the paper's)")
+    rec.add_argument("--overwrite", action="store_true",
+                     help="replace the recordings of an earlier campaign in --out (else refused)")
     rec.set_defaults(func=_cmd_recordings)
 
-    stg = sub.add_parser("stages", help="the identification stages in order: what each reads and determines")
+    stg = _command(sub, "stages", "the identification stages in order: what each reads and determines")
     stg.set_defaults(func=_cmd_stages)
 
-    ide = sub.add_parser("identify", help="identify the seat's parameters from its recordings")
-    ide.add_argument("--recordings", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, made by the "
-                     "virtual rig when empty)")
-    ide.add_argument("--out", type=Path, default=Path("out/identification"))
-    ide.add_argument("--start", help="parameter file or seat name to start from: the stages' starting values "
+    ide = _command(sub, "identify", "identify the seat's parameters from its recordings")
+    ide.add_argument("--recordings", metavar="DIR", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, "
+                     "made by the virtual rig when empty)")
+    ide.add_argument("--out", type=Path, default=Path("out/identification"), metavar="DIR",
+                     help="folder of the identified parameters, covariance, report and figures")
+    ide.add_argument("--start", metavar="SEAT", help=f"where the stages start: {seat_help}; the starting values "
                      "and every value the recordings do not determine (default: Appendix A's modified seat)")
     ide.set_defaults(func=_cmd_identify)
 
-    val = sub.add_parser("validate", help="shaker runs against the identified seat; Table 1 and the checks")
-    val.add_argument("--recordings", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, made by the "
-                     "virtual rig when empty)")
-    val.add_argument("--parameters", help="identified parameter file (default: IDENTIFICATION/parameters.toml, "
-                     "identified first when missing or older than the recordings)")
-    val.add_argument("--identification", type=Path, default=Path("out/identification"),
-                     help="identification folder (default out/identification)")
-    val.add_argument("--out", type=Path, default=Path("out/validation"))
-    val.add_argument("--samples", type=int, default=None,
-                     help="parameter draws for the uncertainty (default: validation.uncertainty.SAMPLES; 0: none)")
-    val.add_argument("--campaign", help="campaign file: the reference condition of Table 1, the comparison of "
-                     "the loads check, the figures (default: the paper's, recordings/data/campaign_paper.toml)")
-    val.add_argument("--no-figures", action="store_true")
-    val.add_argument("--limits", help="the laboratory's acceptance limits for the test sheet: SEAT per input "
-                     "class, the damping test's peak, the coherence below which transmissibility is greyed "
-                     "(validation/limits.py; none set by default)")
+    val = _command(sub, "validate", "shaker runs against the identified seat; Table 1 and the checks",
+                   "Simulate every shaker run with the identified seat (refined first on the training split), "
+                   "compare with the measurement, and write Table 1, the checks, the test sheet and the report; "
+                   "exit 1 when a check fails.")
+    val.add_argument("--recordings", metavar="DIR", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, "
+                     "made by the virtual rig when empty)")
+    val.add_argument("--parameters", metavar="SEAT", help=f"the seat to validate: {seat_help} (default: "
+                     "IDENTIFICATION/parameters.toml, identified first when it is missing or when the SHA-256 "
+                     "of a recording it was identified from no longer matches)")
+    val.add_argument("--identification", type=Path, default=Path("out/identification"), metavar="DIR",
+                     help="identification folder")
+    val.add_argument("--out", type=Path, default=Path("out/validation"), metavar="DIR", help="validation folder")
+    val.add_argument("--samples", type=int, default=SAMPLES, metavar="N",
+                     help="parameter draws for the uncertainty (0: none)")
+    val.add_argument("--campaign", metavar="FILE", help="campaign file: the reference condition of Table 1, the "
+                     "comparison of the loads check, the figures (default: the paper's, "
+                     "recordings/data/campaign_paper.toml)")
+    val.add_argument("--no-figures", action="store_true", help="write the tables, checks and report without figures")
+    val.add_argument("--limits", metavar="FILE", help="the laboratory's acceptance limits for the test sheet: SEAT "
+                     "per input class, the damping test's peak, the coherence below which transmissibility is "
+                     "greyed (a TOML file, docs/validation.md; default: none set)")
     val.add_argument("--no-refine", action="store_true",
                      help="validate the component-identified set as it is (no refinement on the training split)")
     val.set_defaults(func=_cmd_validate)
 
-    view = sub.add_parser("view", help="recordings (and their simulation) as Rerun .rrd files, opened in the viewer")
+    view = _command(sub, "view", "recordings (and their simulation) as Rerun .rrd files, opened in the viewer")
     view.add_argument("files", nargs="*", metavar="RECORDING", help="recordings to view (default: the folder's)")
-    view.add_argument("--recordings", help=f"folder of recordings (default {DEFAULT_RECORDINGS})")
-    view.add_argument("--parameters", type=Path, default=Path("out/identification/parameters.toml"),
-                      help="identified parameter set whose simulation is overlaid on the shaker runs")
-    view.add_argument("--out", type=Path, default=Path("out/rerun"))
+    view.add_argument("--recordings", metavar="DIR", help=f"folder of recordings (default {DEFAULT_RECORDINGS})")
+    view.add_argument("--parameters", metavar="SEAT", help=f"the seat whose simulation is overlaid on the shaker "
+                      f"runs: {seat_help} (default: {IDENTIFIED} when it exists, else no simulation)")
+    view.add_argument("--out", type=Path, default=Path("out/rerun"), metavar="DIR", help="folder of the .rrd files")
     view.add_argument("--no-open", action="store_true", help="write the files only")
     view.set_defaults(func=_cmd_view)
 
-    pap = sub.add_parser("paper", help="the paper's own numbers from stated assumptions: sensitivity, "
-                         "reconstruction, predictions (docs/paper.md; about 15 minutes)")
-    pap.add_argument("--realisations", type=int, default=len(CURRENT.seeds),
+    pap = _command(sub, "paper", "the paper's own numbers from stated assumptions: sensitivity, reconstruction, "
+                   "predictions (docs/paper.md; about 15 minutes)")
+    pap.add_argument("--realisations", type=int, default=len(CURRENT.seeds), metavar="N",
                      help="input realisations averaged per figure")
-    pap.add_argument("--duration", type=float, default=180.0, help="seconds per simulated run")
+    pap.add_argument("--duration", type=float, default=180.0, metavar="SECONDS", help="length of each simulated run")
     pap.add_argument("--no-optimum", action="store_true", help="leave out the optimisation on the reconstructed WNP")
     pap.add_argument("--serial", action="store_true", help="no dask for the optimisation's sweeps")
-    pap.add_argument("--out", type=Path, default=Path("out/paper"), metavar="DIR")
+    pap.add_argument("--out", type=Path, default=Path("out/paper"), metavar="DIR", help="folder of the study")
     pap.set_defaults(func=_cmd_paper)
 
-    opt = sub.add_parser("optimise", help="multi-criteria optimisation of the modified seat (paper section 5)")
-    opt.add_argument("--parameters", default=None,
-                     help="the modified seat to optimise, a name or a file (default, said on stderr: the "
-                     f"validated seat {VALIDATED} when it refines the current {IDENTIFIED}, else that "
-                     "identified seat, else appendix-a, the paper's Appendix A)")
-    opt.add_argument("--grid", type=int, default=10, help="values per decision variable (default 10: 1000 designs)")
-    opt.add_argument("--duration", type=float, default=120.0, help="seconds of WNP per design")
-    opt.add_argument("--load", type=float, default=100.0, help="load mass [kg]")
-    opt.add_argument("--seed", type=int, default=1, help="the WNP realisation")
-    opt.add_argument("--exposure-hours", type=float, default=None,
-                     help="constrain A(8) to 1.15 m/s² for this many hours of exposure a day")
+    opt = _command(sub, "optimise", "multi-criteria optimisation of the modified seat (paper section 5)")
+    opt.add_argument("--parameters", metavar="SEAT", default=None,
+                     help=f"the modified seat to optimise: {seat_help} (default, said on stderr: the validated "
+                     f"seat {VALIDATED} when it refines the current {IDENTIFIED}, else that identified seat, else "
+                     "appendix-a, the paper's Appendix A)")
+    opt.add_argument("--grid", type=int, default=10, metavar="N", help="values per decision variable (N³ designs)")
+    opt.add_argument("--duration", type=float, default=120.0, metavar="SECONDS", help="length of WNP per design")
+    opt.add_argument("--load", type=float, default=100.0, metavar="KG", help="load mass [kg]")
+    opt.add_argument("--seed", type=int, default=1, metavar="N", help="the WNP realisation")
+    opt.add_argument("--exposure-hours", type=float, default=None, metavar="HOURS",
+                     help="constrain A(8) to 1.15 m/s² for this many hours of exposure a day (default: no "
+                     "exposure constraint)")
     travel = opt.add_mutually_exclusive_group()
-    travel.add_argument("--travel-limit-mm", type=float, default=TRAVEL_LIMIT_MM,
-                        help="constrain the peak-to-peak travel (default: the paper's 'about 120 mm', section 5)")
+    travel.add_argument("--travel-limit-mm", type=float, default=TRAVEL_LIMIT_MM, metavar="MM",
+                        help="constrain the peak-to-peak travel (the paper's 'about 120 mm', section 5)")
     travel.add_argument("--no-travel-limit", action="store_true", help="no travel constraint")
     opt.add_argument("--wnp", choices=excitation.WNP_VARIANTS, default="paper-fit",
                      help="WNP's spectrum: the one reconstructed from the paper's Table 1 (docs/paper.md) or "
                      "flat acceleration calibrated to 71 mm")
-    opt.add_argument("--scheduler", default=None, help="dask scheduler address (default: $DASK_SCHEDULER_ADDRESS, "
-                     "else a LocalCluster)")
-    opt.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
+    opt.add_argument("--scheduler", default=None, metavar="ADDRESS", help="dask scheduler address (default: "
+                     "$DASK_SCHEDULER_ADDRESS, else a LocalCluster)")
+    opt.add_argument("--workers", type=int, default=2, metavar="N", help="LocalCluster workers")
     opt.add_argument("--serial", action="store_true", help="no dask: evaluate the designs in this process")
-    opt.add_argument("--out", type=Path, default=Path("out/optimisation"))
-    opt.add_argument("--no-figures", action="store_true")
+    opt.add_argument("--out", type=Path, default=Path("out/optimisation"), metavar="DIR", help="folder of the study")
+    opt.add_argument("--no-figures", action="store_true", help="write the tables and report without figures")
     opt.set_defaults(func=_cmd_optimise)
 
-    lab = sub.add_parser("import", help="import a laboratory's whole campaign of exports through its layout file")
-    lab.add_argument("layout", help="layout file (TOML; docs/recordings.md)")
-    lab.add_argument("exports", help="folder of the lab's exports (.csv, .txt, .dat, .mat)")
-    lab.add_argument("--out", type=Path, required=True, help="folder of recordings to write")
-    lab.add_argument("--overwrite", action="store_true", help="replace recordings of the same name")
+    lab = _command(sub, "import", "import a laboratory's whole campaign of exports through its layout file")
+    lab.add_argument("layout", metavar="LAYOUT", help="layout file (TOML; docs/recordings.md)")
+    lab.add_argument("exports", metavar="DIR", help="folder of the lab's exports (.csv, .txt, .dat, .mat)")
+    lab.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder of recordings to write")
+    lab.add_argument("--overwrite", action="store_true", help="replace recordings of the same name (else refused)")
     lab.set_defaults(func=_cmd_import)
 
-    imp = sub.add_parser("import-csv", help="import a rig's CSV export as a checked recording")
-    imp.add_argument("file")
-    imp.add_argument("--test", required=True, help="test kind (see docs/recordings.md)")
+    imp = _command(sub, "import-csv", "import a rig's CSV export as a checked recording")
+    imp.add_argument("file", metavar="CSV", help="the export: a delimited text file with a header row")
+    imp.add_argument("--test", required=True, choices=tuple(KINDS), metavar="KIND",
+                     help=f"test kind: {', '.join(KINDS)} (docs/recordings.md)")
     imp.add_argument("--column", action="append", default=[], metavar="SOURCE=CHANNEL[:UNIT]",
                      help="map a CSV column to a channel, e.g. 'Disp [mm]=z:mm' (repeat)")
-    imp.add_argument("--time", default="t", help="name of the time column (default t)")
-    imp.add_argument("--time-unit", default="s", help="s or ms")
-    imp.add_argument("--rate", type=float, default=None, help="sample rate [Hz] of a file without a time column")
+    imp.add_argument("--time", default="t", metavar="COLUMN", help="name of the time column")
+    imp.add_argument("--time-unit", default="s", choices=("s", "ms"), help="unit of the time column")
+    imp.add_argument("--rate", type=float, default=None, metavar="HZ",
+                     help="sample rate of a file without a time column (default: read the time column)")
     imp.add_argument("--invert", action="append", default=[], metavar="CHANNEL",
                      help="reverse a channel's polarity (repeat)")
     imp.add_argument("--change", action="append", default=[], metavar="CHANNEL",
@@ -604,23 +677,29 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
                      help="multiply a channel's reading (a calibration factor, before its unit)")
     imp.add_argument("--offset", action="append", default=[], metavar="CHANNEL=NUMBER",
                      help="add to a channel's scaled reading, in its column's unit")
-    imp.add_argument("--delimiter", default=None, help="field separator (default: sniffed)")
-    imp.add_argument("--decimal", default=".", help="decimal mark (default .)")
-    imp.add_argument("--skip-rows", type=int, default=0, help="lines before the header row")
+    imp.add_argument("--delimiter", default=None, metavar="CHAR", help="field separator (default: sniffed)")
+    imp.add_argument("--decimal", default=".", metavar="CHAR", help="decimal mark")
+    imp.add_argument("--skip-rows", type=int, default=0, metavar="N", help="lines before the header row")
     imp.add_argument("--units-row", action="store_true", help="a row of units below the header")
-    imp.add_argument("--tolerance", type=float, default=0.01, help="allowed time-step jitter, relative")
-    imp.add_argument("--p0", type=float, default=1e5, help="atmospheric pressure for gauge units [Pa]")
-    imp.add_argument("--seat", default="unknown")
-    imp.add_argument("--load", type=float, default=0.0, help="load mass [kg] (on the seat, unless --load-is moving)")
+    imp.add_argument("--tolerance", type=float, default=0.01, metavar="FRACTION",
+                     help="allowed time-step jitter, relative to the step")
+    imp.add_argument("--p0", type=float, default=1e5, metavar="PA", help="atmospheric pressure for gauge units [Pa]")
+    imp.add_argument("--seat", default="unknown", metavar="NAME", help="the seat's name in the recording's metadata")
+    imp.add_argument("--load", type=float, default=0.0, metavar="KG",
+                     help="load mass [kg] (on the seat, unless --load-is moving)")
     imp.add_argument("--load-is", choices=("seat", "moving"), default="seat",
                      help="what --load is: the mass on the seat, or the rig's moving mass (load + m_s)")
-    imp.add_argument("--run", type=int, default=1)
-    imp.add_argument("--excitation", default="")
-    imp.add_argument("--notes", default="")
+    imp.add_argument("--run", type=int, default=1, metavar="K", help="the run's number within its condition")
+    imp.add_argument("--excitation", default="", metavar="NAME",
+                     help=f"a shaker run's excitation: {', '.join(excitation.CLASSES)}, or one of --campaign's "
+                     "own (default: none, for a component test)")
+    imp.add_argument("--campaign", metavar="FILE", help="campaign file whose own excitations --excitation may name "
+                     "(default: ISO 7096's and the paper's only)")
+    imp.add_argument("--notes", default="", metavar="TEXT", help="free text for the recording's metadata")
     imp.add_argument("--figure", action="append", default=[], metavar="KEY=NUMBER",
                      help="a protocol figure for the metadata, e.g. frequency_hz=1.67 (repeat)")
-    imp.add_argument("--out", help="output .mcap (default: the CSV's name with .mcap)")
-    imp.add_argument("--overwrite", action="store_true")
+    imp.add_argument("--out", metavar="FILE", help="output .mcap (default: the CSV's name with .mcap)")
+    imp.add_argument("--overwrite", action="store_true", help="replace an existing --out (else refused)")
     imp.set_defaults(func=_cmd_import_csv)
     return parser
 
@@ -634,6 +713,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (seat.ParameterError, seat.InputError, RecordingError, UnitError, OutputError, DaskMissing) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader stopped (`| head`): nothing lost, nothing to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as exc:  # the machine's, not the code's: a full disk, a folder made read-only
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"error: {where}cannot be written or read ({exc.strerror or exc}); an earlier result is kept",

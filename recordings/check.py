@@ -15,7 +15,7 @@ from recordings.io import Recording, write
 
 @dataclass(frozen=True)
 class Report:
-    """What ``python -m pipeline check`` prints for one file."""
+    """What ``seat-rig inspect`` prints for one file."""
 
     path: str
     recording: Recording

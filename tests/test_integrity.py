@@ -109,7 +109,7 @@ def test_check_refuses_every_damage_in_one_line_each_with_exit_2(sealed):
     for k, (_what, damage, _fragment) in enumerate(DAMAGE):
         files.append(sealed.with_name(f"damaged_{k}.mcap"))
         files[-1].write_bytes(damage(raw))
-    res = run_pipeline("check", *files)
+    res = run_pipeline("inspect", *files)
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 2 and "Traceback" not in res.stderr and len(lines) == len(files)
     for path, line, (_what, _damage, fragment) in zip(files, lines, DAMAGE, strict=True):
@@ -119,7 +119,7 @@ def test_check_refuses_every_damage_in_one_line_each_with_exit_2(sealed):
 def test_check_refuses_in_one_line_and_says_which_checks_applied(sealed):
     bad = sealed.with_name("damaged.mcap")
     bad.write_bytes(_no_summary(sealed.read_bytes()))
-    res = run_pipeline("check", sealed, bad)
+    res = run_pipeline("inspect", sealed, bad)
     assert res.returncode == 2
     err = res.stderr.strip().splitlines()
     assert len(err) == 1 and str(bad) in err[0] and "no summary" in err[0] and "--salvage" in err[0]
@@ -180,7 +180,7 @@ def test_salvage_keeps_what_is_whole_and_never_overwrites(tmp_path):
     cut.parent.mkdir()
     cut.write_bytes(raw[:second + 1000])  # the second chunk cut short
     out = tmp_path / "salvaged"
-    res = run_pipeline("check", cut, "--salvage", out)
+    res = run_pipeline("inspect", cut, "--salvage", out)
     assert res.returncode in (0, 1), res.stderr
     assert f"salvaged: {cut} -> {out / 'shaker.mcap'}" in res.stdout
     saved = recordings.read(out / "shaker.mcap")
@@ -189,7 +189,7 @@ def test_salvage_keeps_what_is_whole_and_never_overwrites(tmp_path):
     assert 0 < n < len(original.data)
     pd.testing.assert_frame_equal(saved.data, original.data.iloc[:n])  # what is kept is what was written
     assert b"cut short" in saved.attachments["salvage.txt"]
-    again = run_pipeline("check", cut, "--salvage", out)
+    again = run_pipeline("inspect", cut, "--salvage", out)
     assert again.returncode == 2 and "exists already" in again.stderr
 
 

@@ -108,7 +108,7 @@ def test_refuses_to_overwrite_and_leaves_no_partial_file(recording, monkeypatch)
 
 
 def _cli_check(*paths: Path) -> subprocess.CompletedProcess[str]:
-    return run_pipeline("check", *paths)
+    return run_pipeline("inspect", *paths)
 
 
 def _damaged(recording: Path, kind: str) -> Path:
@@ -193,6 +193,6 @@ def test_check_reads_a_malformed_calibration_range_as_no_range(tmp_path, bad_ran
     target = tmp_path / "r.mcap"
     calibration = f"z = {{ noise_rms = 5e-5, range = {bad_range} }}\n".encode()
     recordings.write(target, META, shaker_frame(), attachments={"calibration.toml": calibration})
-    res = run_pipeline("check", target)
+    res = run_pipeline("inspect", target)
     assert res.returncode in (0, 1) and "Traceback" not in res.stderr, res.stderr
     assert str(target) in res.stdout

@@ -1,0 +1,102 @@
+"""The command line follows argparse's conventions: every option explained, its default shown,
+a metavar that says what goes there, choices where the values are a closed set, plain text (no
+reST) and the exit statuses in the help."""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+import pytest
+
+from pipeline.cli import build_parser
+from recordings.catalogue import KINDS
+from tests.conftest import run_pipeline
+
+
+def _parsers(parser: argparse.ArgumentParser, path: tuple[str, ...] = ()):
+    """Every (sub)parser with its command path."""
+    yield path, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, child in action.choices.items():
+                yield from _parsers(child, (*path, name))
+
+
+PARSERS = list(_parsers(build_parser()))
+OPTIONS = [(" ".join(path) or "top", a) for path, p in PARSERS for a in p._actions
+           if not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction))]
+
+
+def test_there_are_commands_to_check():
+    commands = {" ".join(path) for path, _ in PARSERS}
+    assert {"validate", "identify", "inspect", "params check", "import-csv", "optimise"} <= commands
+    assert "check" not in commands  # `inspect` describes recordings; `params check` checks parameter files
+
+
+@pytest.mark.parametrize(("command", "action"), OPTIONS, ids=lambda x: x if isinstance(x, str) else x.dest)
+def test_every_argument_has_help_and_a_metavar(command, action):
+    assert action.help and action.help.strip(), f"{command} {action.dest}: no help"
+    takes_value = action.nargs != 0 and not isinstance(action, argparse._VersionAction)
+    if takes_value and action.option_strings and action.choices is None:
+        # a word in capitals that says what goes there, not the option's own name
+        assert action.metavar and action.metavar != action.dest.upper(), f"{command} {action.option_strings[0]}"
+
+
+@pytest.mark.parametrize(("path", "parser"), PARSERS, ids=lambda x: " ".join(x) or "top" if isinstance(x, tuple)
+                         else "")
+def test_help_shows_defaults_plain_text_and_exit_statuses(path, parser):
+    text = parser.format_help()
+    for marker in ("``", ":class:", ":func:", ":meth:", "::"):
+        assert marker not in text, f"{' '.join(path)}: reST {marker!r} in its help"
+    assert re.search(r"^  0 .*\n  1 .*check failed.*\n  2 .*mistake", text, re.M), "exit statuses"
+    for action in parser._actions:
+        shown = action.option_strings and action.default not in (None, False, [], argparse.SUPPRESS)
+        if shown:
+            options = text[text.index("\noptions:"):]
+            entry = re.search(rf"^  {re.escape(action.option_strings[-1])}\b.*?(?=^  \S|^\S|\Z)", options, re.M | re.S)
+            assert entry and "default" in entry.group(), f"{' '.join(path)} {action.option_strings[-1]}: no default"
+
+
+def test_closed_sets_are_choices():
+    imp = dict(PARSERS)[("import-csv",)]
+    by_option = {a.option_strings[0]: a for a in imp._actions if a.option_strings}
+    assert set(by_option["--test"].choices) == set(KINDS)
+    assert set(by_option["--time-unit"].choices) == {"s", "ms"}
+
+
+def test_a_bad_choice_is_exit_2_naming_the_option(tmp_path):
+    csv = tmp_path / "run.csv"
+    csv.write_text("t,z\n0,1\n", encoding="utf-8")
+    res = run_pipeline("import-csv", csv, "--test", "shakers")
+    assert res.returncode == 2 and "--test" in res.stderr and "invalid choice" in res.stderr
+
+
+def test_an_unknown_excitation_is_one_line_and_exit_2(tmp_path):
+    csv = tmp_path / "run.csv"
+    csv.write_text("t,z\n0,1\n0.001,1\n", encoding="utf-8")
+    res = run_pipeline("import-csv", csv, "--test", "shaker", "--excitation", "EM11", "--column", "z=z:mm")
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1 and "--excitation EM11" in lines[0] and "EM6" in lines[0]
+    assert not (tmp_path / "run.mcap").exists()
+
+
+def test_version_and_the_validation_staleness_rule_in_help(monkeypatch):
+    res = run_pipeline("--version")
+    assert res.returncode == 0 and re.fullmatch(r"python -m pipeline \d+\.\d+\.\d+\n", res.stdout)
+    monkeypatch.setenv("COLUMNS", "1000")  # no line breaks inside words
+    text = dict(PARSERS)[("validate",)].format_help()
+    assert "SHA-256" in text and not re.search(r"\bolder\b", text)  # _stale compares the recordings' SHA-256, not dates
+
+
+def test_a_named_seat_is_validated_from_a_file_of_its_values(tmp_path):
+    """``validate --parameters modified``: the name is written out as a parameter file, which the
+    validation reads (and its provenance hashes) like any other."""
+    import seat
+    from pipeline.cli import _parameter_file
+
+    path = _parameter_file("modified", tmp_path / "validation")
+    assert path == tmp_path / "seats" / "modified.toml"
+    assert seat.load(path) == seat.named("modified")
+    with pytest.raises(seat.ParameterError, match="no_such_seat"):
+        _parameter_file("no_such_seat", tmp_path / "validation")
