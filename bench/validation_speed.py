@@ -22,7 +22,7 @@ LIMIT_S = 60.0
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         rec = Path(tmp) / "rec"
-        for _ in record_all(rec, progress=False):
+        for _ in record_all(rec):
             pass
         identify(rec, Path(tmp) / "ident", figures=False)
         parameters = Path(tmp) / "ident" / "parameters.toml"

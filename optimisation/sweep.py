@@ -18,6 +18,7 @@ import pandas as pd
 import seat
 from optimisation.criteria import COLUMNS, evaluate_batch
 from optimisation.design import DISPLAY, NAMES
+from seat.progress import phase
 
 MIN_TASK_S = 0.1
 SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
@@ -47,10 +48,9 @@ def batch_size(n_designs: int, n_workers: int, seconds_per_design: float) -> int
 
 
 def on_cluster(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: float,
-               client, progress: bool = False) -> np.ndarray:
-    """The same as :func:`serial`, on the dask client's workers."""
+               client) -> np.ndarray:
+    """The same as :func:`serial`, on the dask client's workers (a progress step, :mod:`seat.progress`)."""
     from distributed import as_completed
-    from tqdm import tqdm
 
     t0 = time.perf_counter()
     first = evaluate_batch(designs[:1], base, acc, fs, load)  # also the time of one design, for batching
@@ -62,12 +62,13 @@ def on_cluster(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, 
     futures = {client.submit(evaluate_batch, chunk, base, acc_future, fs, load, pure=False): k for k, chunk in chunks}
     out = np.empty((len(designs), len(COLUMNS)))
     out[0] = first[0]
-    with tqdm(total=len(designs), desc="designs", unit="design", disable=not progress, initial=1) as bar:
+    with phase("designs", total=len(designs)) as step:
+        step.advance()
         for future in as_completed(futures):
             k = futures[future]
             values = future.result()
             out[k:k + len(values)] = values
-            bar.update(len(values))
+            step.advance(len(values))
     return out
 
 

@@ -12,6 +12,7 @@ import os
 import sys
 import textwrap
 from collections.abc import Sequence
+from contextlib import nullcontext
 from pathlib import Path
 
 import seat
@@ -19,6 +20,7 @@ from optimisation.sweep import DaskMissing
 from pipeline import __version__
 from recordings import RecordingError, excitation
 from recordings.folders import NEEDS, OutputError, claimed
+from seat import progress
 from seat.parameters import UNITS, dumps
 from seat.units import UnitError
 from validation.paper_table1 import CURRENT
@@ -149,8 +151,7 @@ def _cmd_recordings(args: argparse.Namespace) -> int:
         config = replace(config, extra_damping=args.extra_damping)
     if args.shaker_seconds is not None:
         config = replace(config, shaker_duration=args.shaker_seconds)
-    written = list(record_all(args.out, truth, config, overwrite=args.overwrite,
-                              progress=sys.stderr.isatty()))
+    written = list(record_all(args.out, truth, config, overwrite=args.overwrite))
     if written:
         print(f"{args.out}: {len(written)} recordings written (seed {args.seed}"
               f"{', ideal plant' if args.ideal else ''})")
@@ -245,7 +246,7 @@ def _virtual_rig_if_empty(folder: Path) -> None:
         print(f"{folder}: no recordings; making the virtual rig's first", file=sys.stderr)
         from recordings.virtual_rig import record_all
 
-        for _ in record_all(folder, progress=sys.stderr.isatty()):
+        for _ in record_all(folder):
             pass
 
 
@@ -456,7 +457,7 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     with claimed(args.out, NEEDS["optimisation"]):
         client = None if args.serial else connect(args.scheduler, args.workers)
         try:
-            o = run(base, settings, client, progress=sys.stderr.isatty())
+            o = run(base, settings, client)
         except ValueError as exc:
             print(f"error: optimise: {exc}", file=sys.stderr)
             return 2
@@ -503,10 +504,20 @@ class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescrip
         return text + " (default: %(default)s)"
 
 
+QUIET_HELP = "no progress on stderr (errors and failed checks still go there)"
+
+
+def _quiet(default: object) -> argparse.ArgumentParser:
+    """-q/--quiet, accepted before the command and after it."""
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("-q", "--quiet", action="store_true", default=default, help=QUIET_HELP)
+    return common
+
+
 def _command(sub, name: str, summary: str, description: str | None = None) -> argparse.ArgumentParser:
     """A subcommand with the project's help conventions (its description wrapped to 78 columns)."""
     return sub.add_parser(name, help=summary, description=textwrap.fill(description or summary, 78), epilog=EXIT_STATUS,
-                          formatter_class=_HelpFormatter)
+                          formatter_class=_HelpFormatter, parents=[_quiet(argparse.SUPPRESS)])
 
 
 def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
@@ -515,7 +526,7 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
     names = ", ".join(seat.named_seats())
     seat_help = SEAT_HELP.format(names=names)
     parser = argparse.ArgumentParser(prog=prog, description=DESCRIPTION,
-                                     epilog=EXIT_STATUS, formatter_class=_HelpFormatter)
+                                     epilog=EXIT_STATUS, formatter_class=_HelpFormatter, parents=[_quiet(False)])
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
                         help="print the version and exit")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -709,7 +720,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     prog = "seat-rig" if Path(sys.argv[0]).name == "seat-rig" else "python -m pipeline"
     args = build_parser(prog).parse_args(argv)
     try:
-        return int(args.func(args))
+        with nullcontext() if args.quiet else progress.reporting(args.command):
+            return int(args.func(args))
     except (seat.ParameterError, seat.InputError, RecordingError, UnitError, OutputError, DaskMissing) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -33,6 +33,7 @@ from pipeline.rounding import md_cell, md_table, with_stderr
 from recordings import catalogue
 from recordings.folders import FAILED, NEEDS, claimed, keep_previous, staged
 from seat.parameters import NUMERIC, SOURCES, UNITS, SeatParameters, bouc_wen_comment, toml_string
+from seat.progress import Step, phase
 from seat.units import display
 
 
@@ -45,14 +46,27 @@ def not_identified(stages: list[Stage]) -> dict[str, str]:
 def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | None = None
                ) -> tuple[SeatParameters, list[StageResult]]:
     """Run ``stages`` (default: the registered ones) in order; the prior gathers what each identifies."""
-    prior = base
     results: list[StageResult] = []
     done: dict[str, StageResult] = {}
     stages = registry.STAGES if stages is None else stages
     readers = {}
     for stage in stages:
         readers |= {kind: readers.get(kind, stage.name) for kind in (*stage.reads, *stage.optional)}
-    recs.check_all(readers)  # every recording a stage reads, before any fit
+    with phase("reading the recordings"):
+        recs.check_all(readers)  # every recording a stage reads, before any fit
+    with phase("stages", total=len(stages)) as step:
+        prior = _each_stage(recs, base, stages, step, results, done)
+    if not any(r.values for r in results):
+        raise IdentificationError("recordings", f"no characterisation recording in {recs.folder} that a stage can "
+                                  f"use (test kinds: {', '.join(catalogue.kinds_for(catalogue.CHARACTERISATION))}); "
+                                  "nothing to identify")
+    return prior.replace(name="identified"), results
+
+
+def _each_stage(recs: RecordingSet, base: SeatParameters, stages: list[Stage], step: Step,
+                results: list[StageResult], done: dict[str, StageResult]) -> SeatParameters:
+    """Each stage in order on the set so far (appended to ``results`` and ``done``); the set after them."""
+    prior = base
     for stage in stages:
         used_before = len(recs.used)
         missing = [kind for kind in stage.reads if not recs.has(kind)]
@@ -80,11 +94,9 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
             raise IdentificationError(result.stage, f"identified an unphysical set ({exc})") from None
         results.append(result)
         done[result.stage] = result
-    if not any(r.values for r in results):
-        raise IdentificationError("recordings", f"no characterisation recording in {recs.folder} that a stage can "
-                                  f"use (test kinds: {', '.join(catalogue.kinds_for(catalogue.CHARACTERISATION))}); "
-                                  "nothing to identify")
-    return prior.replace(name="identified"), results
+        step.advance(note=f"stage {stage.name}: {result.seconds:.1f} s"
+                     + (f" ({', '.join(result.values)})" if result.values else " (did not run)"))
+    return prior
 
 
 def characterisation_files(recs: RecordingSet) -> list[str]:
@@ -245,6 +257,7 @@ def identify(recordings_dir: Path | str, out_dir: Path | str, base: SeatParamete
             (tmp / "covariance.csv").write_text(covariance_csv(results), encoding="utf-8")
             (tmp / "report.md").write_text(report_md(p, results, recordings_dir), encoding="utf-8")
             if figures:
-                _figures(results, tmp / "figures")
+                with phase("figures"):
+                    _figures(results, tmp / "figures")
             seat.load(tmp / "parameters.toml")  # what we wrote reads back as a valid parameter set
     return p, results, out

@@ -33,6 +33,7 @@ from pipeline.rounding import significant
 from recordings import excitation
 from recordings.excitation import InputClass
 from recordings.folders import staged
+from seat.progress import phase
 from validation.table1 import rows_csv
 
 WEIGHTS = np.linspace(0.0, 1.0, 21)
@@ -71,19 +72,20 @@ class Optimisation:
     executor: str
 
 
-def _evaluate(x, base, acc, s: Settings, client, progress=False) -> np.ndarray:
+def _evaluate(x, base, acc, s: Settings, client) -> np.ndarray:
     if client is None:
-        return serial(x, base, acc, s.fs, s.load)
-    return on_cluster(x, base, acc, s.fs, s.load, client, progress=progress)
+        with phase(f"{len(x)} designs in this process"):
+            return serial(x, base, acc, s.fs, s.load)
+    return on_cluster(x, base, acc, s.fs, s.load, client)
 
 
-def run(base: seat.SeatParameters, s: Settings, client=None, progress: bool = False) -> Optimisation:
+def run(base: seat.SeatParameters, s: Settings, client=None) -> Optimisation:
     """The whole procedure for the modified seat ``base`` (its V_add, C and δ_d are the variables)."""
     seconds = {}
     acc = excitation.synthesise(s.wnp, s.duration, s.fs, s.seed)
     x = grid(s.grid)
     with Timer() as t:
-        values = _evaluate(x, base, acc, s, client, progress)
+        values = _evaluate(x, base, acc, s, client)
     seconds["sweep"] = t.seconds
     designs = frame(x, values)
     with Timer() as t:

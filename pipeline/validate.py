@@ -28,7 +28,7 @@ import numpy as np
 
 import recordings
 import seat
-from identification.common import IdentificationError, Timer
+from identification.common import IdentificationError
 from identification.refinement import NotRefinable, Refinement, refine, training_runs
 from pipeline import provenance
 from pipeline import summary as S
@@ -40,6 +40,7 @@ from recordings.excitation import CLASSES, InputClass
 from recordings.folders import staged
 from seat.parallel import thread_map
 from seat.parameters import UNITS, dumps, toml_comment, toml_string
+from seat.progress import phase
 from validation import checks as vchecks
 from validation import paper_checks
 from validation.assumptions import STEP, Assumption, sensitivities
@@ -167,16 +168,16 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
         raise ValidationError(STAGE, f"{parameters}: no identified parameter set (make identify)")
     component = seat.load(parameters)
     shaker, damping = _recordings(recordings_dir)
-    with Timer() as t:
+    with phase("shaker runs", total=len(shaker)) as t:
         classes = (campaign or PAPER).input_classes
-        component_runs = thread_map(lambda path: compare(path, component, classes), shaker)
+        component_runs = thread_map(t.counted(lambda path: compare(path, component, classes)), shaker)
     seconds["shaker runs"] = t.seconds
     campaign = campaign or _campaign_of(component_runs)
     ref = campaign.reference
     training = training_runs(shaker, ref.seat, ref.load)
     refinement, p, runs, unrefined = None, component, component_runs, []
     if refined:
-        with Timer() as t:
+        with phase("refinement") as t:
             try:
                 refinement = refine(parameters, training, component)
             except NotRefinable as exc:
@@ -187,35 +188,36 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
                 raise ValidationError("refinement", str(exc).removeprefix("stage refinement: ")) from None
             if refinement is not None:
                 p = refinement.refined
-                runs = thread_map(lambda r: resimulated(r, p), component_runs)
+                with phase("shaker runs again, refined", total=len(component_runs)) as again:
+                    runs = thread_map(again.counted(lambda r: resimulated(r, p)), component_runs)
         seconds["refinement"] = t.seconds
     conds = conditions(runs, ref)
     table = rows(conds, ref)
-    with Timer() as t:
+    with phase("Table 1 regression") as t:
         appendix = _appendix_a(conds, campaign)
     seconds["Table 1 regression"] = t.seconds
-    with Timer() as t:
+    with phase("Table 1 reproduced") as t:
         reproduction = paper_checks.reproduce() if campaign.reference == PAPER.reference else None
     seconds["Table 1 reproduced"] = t.seconds
     intervals, refused = {}, 0
     covariance = parameters.with_name("covariance.csv")
-    with Timer() as t:
-        if covariance.exists() and samples > 0:
+    reference = [c for c in conds if of_reference(c, ref)] if covariance.exists() and samples > 0 else []
+    with phase("uncertainty: parameter draws", total=len(reference) * samples or None) as t:
+        if reference:
             names, cov = read_covariance(covariance)
             draws, refused = draw(p, names, cov, samples)
-            for c in conds:
-                if of_reference(c, ref):
-                    intervals[c.excitation] = propagate(draws, c)
+            for c in reference:
+                intervals[c.excitation] = propagate(draws, c, t.counted)
     seconds["uncertainty"] = t.seconds
-    with Timer() as t:
+    with phase("damping test") as t:
         resonances = [damping_test(path, p) for path in damping]
     seconds["damping test"] = t.seconds
-    with Timer() as t:
+    with phase("assumptions") as t:
         assumed = sensitivities(p, parameters, [c for c in conds if c.load == ref.load],
                                 refinement.chosen if refinement else ())
     seconds["assumptions"] = t.seconds
     split = set(training)
-    with Timer() as t:
+    with phase("held-out comparison") as t:
         errs = errors(conds, split)
         component_errs = errors(conditions(component_runs, ref), split) if refinement else errs
     seconds["held-out comparison"] = t.seconds
@@ -535,7 +537,9 @@ def write(v: Validation, recordings_dir: Path, parameters: Path, out: Path, figu
         if figures:
             from pipeline.validation_figures import draw_all
 
-            draw_all(v, tmp / "figures")
+            with phase("figures"):
+                draw_all(v, tmp / "figures")
     optimisation = out.parent / "optimisation"
-    publish(out, optimisation if optimisation.is_dir() else None)
+    with phase("report"):
+        publish(out, optimisation if optimisation.is_dir() else None)
     return out

@@ -30,6 +30,7 @@ from recordings.format import FORMAT_VERSION, RecordingError, TestMeta
 from recordings.io import write
 from seat.forces import damper_force, throttle_mass_flow
 from seat.parameters import dumps, model_defaults
+from seat.progress import phase
 
 # the paper-like plant's effects (docs/paper.md §6): N s/m in the pivots, N/m of guide mounts
 PAPER_LIKE = {"extra_damping": 75.0, "guide_bushing": 300e3}
@@ -448,15 +449,15 @@ def _same_truth(had: object, wanted: str) -> bool:
 
 
 def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfig | None = None, *,
-               overwrite: bool = False, progress: bool = True) -> Iterator[tuple[Run, Path]]:
+               overwrite: bool = False) -> Iterator[tuple[Run, Path]]:
     """Write every run of :func:`plan` to ``out_dir``; yields each run and the file it will be
     (the campaign is written to ``<out_dir>.partial`` with its manifest last, and renamed when
     whole; an earlier folder replaced with ``overwrite`` is kept as ``<out_dir>.previous``).
 
     A folder that already holds this very set (same configuration and truth, files intact) is
-    left as it is; one that holds other recordings is refused unless ``overwrite``.
+    left as it is; one that holds other recordings is refused unless ``overwrite``. A progress
+    step (:mod:`seat.progress`).
     """
-    from tqdm import tqdm
 
     out = Path(out_dir)
     truth = truth or Truth.from_modified(seat.modified())
@@ -479,10 +480,12 @@ def record_all(out_dir: Path | str, truth: Truth | None = None, config: RigConfi
         raise RecordingError(f"{out}: holds recordings already (delete them or pass --overwrite)")
     with claimed(out, NEEDS["recordings"]), staged(out) as tmp:  # written aside, renamed when whole
         hashes = {}
-        for run in tqdm(runs, desc="virtual rig", unit="run", disable=not progress):
-            meta, data = record(run, truth, config)
-            path = write(tmp / f"{run.name}.mcap", meta, data, attachments=_attachments(truth, config, run),
-                         descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})
-            hashes[path.name] = manifest.sha256(path)
-            yield run, out / path.name
+        with phase("virtual rig", total=len(runs)) as step:
+            for run in runs:
+                meta, data = record(run, truth, config)
+                path = write(tmp / f"{run.name}.mcap", meta, data, attachments=_attachments(truth, config, run),
+                             descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})
+                hashes[path.name] = manifest.sha256(path)
+                step.advance()
+                yield run, out / path.name
         manifest.write(tmp, hashes, **wanted)

@@ -10,8 +10,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_pipeline(*args: str | Path, env: Mapping[str, str] | None = None,
-                 timeout: float | None = None) -> subprocess.CompletedProcess[str]:
-    """``python -m pipeline ARGS`` from the checkout, as a user runs it; output captured, never raises."""
-    return subprocess.run([sys.executable, "-m", "pipeline", *map(str, args)], cwd=ROOT, capture_output=True,
-                          text=True, check=False, env=None if env is None else dict(env), timeout=timeout)
+def run_pipeline(*args: str | Path, env: Mapping[str, str] | None = None, timeout: float | None = None,
+                 quiet: bool = True) -> subprocess.CompletedProcess[str]:
+    """``python -m pipeline ARGS`` from the checkout, as a user runs it; output captured, never raises.
+    ``quiet``: with --quiet, so that stderr holds only what the command says of its result (the
+    progress lines are tested on their own, tests/test_progress.py)."""
+    quiet_flag = ["--quiet"] if quiet else []
+    return subprocess.run([sys.executable, "-m", "pipeline", *quiet_flag, *map(str, args)], cwd=ROOT,
+                          capture_output=True, text=True, check=False, env=None if env is None else dict(env),
+                          timeout=timeout)

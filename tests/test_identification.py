@@ -163,6 +163,13 @@ def test_a_stage_failing_midway_leaves_a_partial_report(ideal_run, tmp_path):
     assert all(f"## {s} (" in report for s in ("geometry", "air_spring")) and "## damper (" not in report
     assert "## Failed" in report and "stage damper" in report
     assert (out / "figures" / "air_spring.png").exists() and not (out / "figures" / "damper.png").exists()
+    # as a user sees it without --quiet: each stage's line with its time as it ends, then the one error
+    seen = run_pipeline("identify", "--recordings", folder, "--out", tmp_path / "seen", quiet=False)
+    lines = seen.stderr.strip().splitlines()
+    assert seen.returncode == 2 and [ln for ln in lines if ln.startswith("error:")] == [lines[-1]]
+    assert "stage damper" in lines[-1]
+    stages = [m.group(1) for ln in lines if (m := re.match(r"identify: stage (\w+): \d+\.\d s \(", ln))]
+    assert stages == ["geometry", "air_spring"] and not any("stages: done" in ln for ln in lines)
 
 
 def test_fit_on_a_bound_fails(ideal_run, tmp_path):

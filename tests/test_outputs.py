@@ -117,9 +117,9 @@ def test_an_unwritable_output_is_refused_before_computing(tmp_path, tiny_disk, w
 
 def test_a_killed_campaign_leaves_the_earlier_one_whole(tmp_path):
     out = tmp_path / "rec"
-    first = list(record_all(out, TRUTH, SMALL, progress=False))
+    first = list(record_all(out, TRUTH, SMALL))
     before = {p.name: manifest.sha256(p) for _, p in first}
-    runs = record_all(out, TRUTH, RigConfig(**{**SMALL.__dict__, "seed": 4}), overwrite=True, progress=False)
+    runs = record_all(out, TRUTH, RigConfig(**{**SMALL.__dict__, "seed": 4}), overwrite=True)
     next(runs), next(runs)
     runs.close()  # killed after two recordings of the new seed
     assert {p.name: manifest.sha256(p) for p in out.glob("*.mcap")} == before

@@ -4,6 +4,7 @@ loads, and failures; plus the WNP calibration and the Table 1 regression on inpu
 from __future__ import annotations
 
 import csv
+import re
 import shutil
 import subprocess
 import tomllib
@@ -74,12 +75,28 @@ def validated(tmp_path_factory):
     """The virtual rig's recordings (default seed), validated through the CLI as `make validate` does,
     with a limits file."""
     root = tmp_path_factory.mktemp("validate")
-    for _ in record_all(root / "rec", progress=False):
+    for _ in record_all(root / "rec"):
         pass
     (root / "limits.toml").write_text(LIMITS, encoding="utf-8")
-    done = cli("validate", "--recordings", str(root / "rec"), "--identification", str(root / "ident"),
-               "--out", str(root / "val"), "--samples", "5", "--limits", str(root / "limits.toml"))
+    done = run_pipeline("validate", "--recordings", str(root / "rec"), "--identification", str(root / "ident"),
+                        "--out", str(root / "val"), "--samples", "5", "--limits", str(root / "limits.toml"),
+                        quiet=False)  # as a user sees it: with progress
     return root, done
+
+
+def test_validate_reports_its_progress(validated):
+    """The runs and the draws counted as they go, each step's time when it ends (the issue's 11-30 s
+    of silence); the counts are the paper's campaign's: 2 seats x 3 loads x 3 excitations x 3 runs,
+    and 5 draws at each of the reference condition's 3 excitations."""
+    _, done = validated
+    runs = len(campaign.PAPER.seats) * len(campaign.PAPER.loads) * len(campaign.PAPER.excitations) \
+        * campaign.PAPER.runs_per_condition
+    assert runs == 54
+    for line in (r"validate: stage friction: \d+\.\d s \(k_ff, beta, gamma\)",  # identifying first
+                 rf"validate: shaker runs: done \({runs}/{runs}, \d+\.\d s\)",
+                 r"validate: uncertainty: parameter draws: done \(15/15, \d+\.\d s\)",
+                 r"validate: figures: done \(\d+\.\d s\)"):
+        assert re.search(f"^{line}$", done.stderr, re.M), line
 
 
 def test_validate_succeeds_and_writes_every_output(validated):

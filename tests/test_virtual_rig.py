@@ -114,7 +114,7 @@ def test_same_seed_same_recordings_other_seed_other_noise():
 
 def test_record_all_writes_a_checked_set_and_keeps_it(tmp_path):
     out = tmp_path / "rec"
-    written = list(record_all(out, TRUTH, SMALL, progress=False))
+    written = list(record_all(out, TRUTH, SMALL))
     assert len(written) == len(plan(SMALL))
     for _run, path in written:
         rec = recordings.read(path)  # strict: every required channel with its unit
@@ -122,9 +122,9 @@ def test_record_all_writes_a_checked_set_and_keeps_it(tmp_path):
         assert problems(rec) == [], path.name
     manifest = json.loads((out / MANIFEST).read_text())
     assert set(manifest["sha256"]) == {p.name for _, p in written}
-    assert list(record_all(out, TRUTH, SMALL, progress=False)) == []  # up to date: nothing rewritten
+    assert list(record_all(out, TRUTH, SMALL)) == []  # up to date: nothing rewritten
     with pytest.raises(recordings.RecordingError, match="another configuration"):
-        list(record_all(out, TRUTH, replace(SMALL, seed=5), progress=False))
+        list(record_all(out, TRUTH, replace(SMALL, seed=5)))
 
 
 def test_make_recordings_cli_refuses_a_foreign_folder(tmp_path):

@@ -11,6 +11,7 @@ the runs' mean SEAT and travel give a 95 % interval.
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -81,8 +82,10 @@ class Interval:
         return cls(float(np.mean(values)), float(lo), float(hi))
 
 
-def propagate(draws: list[seat.SeatParameters], cond: Condition) -> tuple[Interval, Interval]:
-    """(SEAT, travel [m]) intervals of the runs' means of ``cond`` over the parameter draws."""
+def propagate(draws: list[seat.SeatParameters], cond: Condition,
+              counted: Callable[[Callable], Callable] = lambda fn: fn) -> tuple[Interval, Interval]:
+    """(SEAT, travel [m]) intervals of the runs' means of ``cond`` over the parameter draws
+    (``counted`` wraps the simulation of one draw: a progress step's)."""
     def one(q: seat.SeatParameters) -> tuple[float, float]:
         s, d = [], []
         for r in cond.runs:
@@ -92,5 +95,5 @@ def propagate(draws: list[seat.SeatParameters], cond: Condition) -> tuple[Interv
             d.append(peak_to_peak(z_sim))
         return float(np.mean(s)), float(np.mean(d))
 
-    seats, travels = zip(*thread_map(one, draws), strict=True) if draws else ((), ())
+    seats, travels = zip(*thread_map(counted(one), draws), strict=True) if draws else ((), ())
     return Interval.of(np.array(seats)), Interval.of(np.array(travels))
