@@ -23,6 +23,7 @@ from recordings.format import RecordingError, TestMeta
 from recordings.io import write
 from recordings.layout import LOAD_ON_SEAT, MOVING_MASS, SUSPENSION_MASS, Column, Layout, Match, Reading, to_channels
 from seat import units
+from seat.progress import phase
 
 SUFFIXES = (".csv", ".txt", ".dat", ".mat")
 LOAD_TOLERANCE = 0.03  # the stated load against the one a friction recording implies (issue 12: 3 %)
@@ -168,17 +169,19 @@ def import_campaign(layout: Layout, exports: Path | str, out: Path | str, *,
     done: list[Imported] = []
     with tempfile.TemporaryDirectory(prefix=".import-", dir=out.parent if out.parent.exists() else None) as tmp:
         staged = Path(tmp)
-        for (m, target), path in zip(planned, files, strict=True):
-            if m is None:
-                done.append(Imported(path, None, f"{path.name}: skipped (no [[files]] rule matches its name)"))
-                continue
-            meta, data, provenance = read_export(m)
-            write(staged / target.name, meta, data, attachments={"import.txt": provenance.encode()},
-                  descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})
-            done.append(Imported(path, target, f"{path.name} -> {target.name}: {meta.test_kind}, {meta.seat}, "
-                                               f"{m.load_stated}, run {meta.run}"
-                                               + (f", {meta.excitation}" if meta.excitation else "")
-                                               + f", {len(data)} samples at {meta.sample_rate:g} Hz"))
+        with phase("exports", total=len(files)) as step:
+            for (m, target), path in zip(planned, files, strict=True):
+                step.advance()
+                if m is None:
+                    done.append(Imported(path, None, f"{path.name}: skipped (no [[files]] rule matches its name)"))
+                    continue
+                meta, data, provenance = read_export(m)
+                write(staged / target.name, meta, data, attachments={"import.txt": provenance.encode()},
+                      descriptions={c: catalogue.CHANNELS[c].text for c in data.columns})
+                done.append(Imported(path, target, f"{path.name} -> {target.name}: {meta.test_kind}, {meta.seat}, "
+                                                   f"{m.load_stated}, run {meta.run}"
+                                                   + (f", {meta.excitation}" if meta.excitation else "")
+                                                   + f", {len(data)} samples at {meta.sample_rate:g} Hz"))
         out.mkdir(parents=True, exist_ok=True)
         # the manifest first, listing the folder as it will be: an import killed while moving
         # leaves a folder that the consumers refuse, never one that looks whole

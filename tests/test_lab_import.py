@@ -186,7 +186,7 @@ def test_a_normal_volume_flow_needs_its_reference_density():
 
 
 @pytest.mark.parametrize("args", [("import", "docs", "docs", "--out", "x"), ("params", "check", "docs"),
-                                  ("validate", "--campaign", "docs", "--parameters", "x", "--recordings", "docs")])
+                                  ("validate", "--campaign", "docs", "--parameters", "docs", "--recordings", "docs")])
 def test_a_folder_given_for_a_file_is_one_line(args, tmp_path):
     done = run_pipeline(*args)
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, done.stderr
