@@ -11,7 +11,7 @@ STAMP  := $(call lockstamp,installed,requirements.lock)
 DASK   := $(call lockstamp,dask,requirements-dask.lock)
 DEV    := $(call lockstamp,dev,requirements-dev.lock)
 
-.PHONY: setup browser screenshot test bench coverage fuzz lint clean recordings identify validate view optimise paper paper-plant second-plant dist lock
+.PHONY: setup browser screenshot rerun-screenshots test bench coverage fuzz lint clean recordings identify validate view optimise paper paper-plant second-plant dist lock
 
 RIG_RECORDINGS := data/recordings  # where the virtual rig records
 SEED ?= 1
@@ -102,10 +102,17 @@ paper-plant: $(STAMP)
 	$(BIN)/python -m pipeline identify --recordings $(PAPER_PLANT) --out out/paper_plant/identification
 	$(BIN)/python -m pipeline validate --recordings $(PAPER_PLANT) --identification out/paper_plant/identification --out out/paper_plant/validation
 
-# every recording as a Rerun .rrd under out/rerun (the identified seat's simulation overlaid on the
-# shaker runs), opened in the viewer when there is a display; FILES="a.mcap b.mcap" picks recordings
+# the campaign in Rerun: out/rerun/shaker.rrd (every shaker and damping run, the identified seat's
+# simulation decimated) and out/rerun/characterisation.rrd, opened in the viewer when there is a
+# display; FILES="a.mcap b.mcap" picks recordings, FULL_RATE="a.mcap" adds out/rerun/runs/a.rrd
+# with the simulation at full rate (docs/rerun.md)
 view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
-	$(BIN)/python -m pipeline view $(FILES) --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/rerun
+	$(BIN)/python -m pipeline view $(FILES) --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/rerun $(if $(FULL_RATE),--full-rate $(FULL_RATE))
+
+# the Rerun files in Rerun's web viewer (headless Chromium, software WebGL), as a user sees them:
+# docs/rerun_shaker.png, docs/rerun_friction.png, docs/rerun_buffers.png (about 6 minutes)
+rerun-screenshots: $(DEV) browser recordings
+	$(BIN)/python -m tools.rerun_screenshots
 
 # the paper's section 5: a 10x10x10 sweep on a dask LocalCluster (SCHEDULER=address for a cluster),
 # response surfaces, eq. 21 over w, the Pareto front, Table 2 -> out/optimisation

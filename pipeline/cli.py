@@ -306,6 +306,12 @@ def _validate(args: argparse.Namespace) -> int:
     from validation.limits import load as load_limits
     from validation.shaker import ValidationError
 
+    try:  # the small input files first: their mistakes are found before anything runs
+        campaign = _campaign(args.campaign)
+        limits = load_limits(args.limits) if args.limits else None
+    except LimitsError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
     if not args.recordings:
         _virtual_rig_if_empty(folder)
@@ -321,10 +327,7 @@ def _validate(args: argparse.Namespace) -> int:
                 print(f"error: {exc}", file=sys.stderr)
                 return 2
     try:
-        samples = args.samples
-        limits = load_limits(args.limits) if args.limits else None
-        v = run(folder, parameters, samples=samples, campaign=_campaign(args.campaign), refined=not args.no_refine,
-                limits=limits)
+        v = run(folder, parameters, samples=args.samples, campaign=campaign, refined=not args.no_refine, limits=limits)
         extra = tuple(Path(f) for f in (args.campaign, args.limits) if f)
         out = write(v, folder, parameters, args.out, figures=not args.no_figures, extra_inputs=extra)
     except (ValidationError, IdentificationError, LimitsError, SummaryError) as exc:
@@ -349,6 +352,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     import shlex
 
     from pipeline.view import has_display, open_viewer, viewer_command, write_all
+    from recordings import catalogue, read_meta
 
     if args.files:
         paths = [Path(f) for f in args.files]
@@ -362,6 +366,12 @@ def _cmd_view(args: argparse.Namespace) -> int:
         paths = sorted(folder.glob("*.mcap"))
         if not paths:
             raise RecordingError(f"{folder}: no recordings (.mcap) to view")
+    full_rate = [Path(f) for f in args.full_rate]
+    for f in full_rate:  # before anything is said or written
+        kind = catalogue.KINDS.get(read_meta(f).test_kind)
+        if kind is None or kind.role != catalogue.VALIDATION:
+            raise RecordingError(f"--full-rate {f}: not a shaker or damping run (the characterisation runs are "
+                                 "at full rate in characterisation.rrd)")
     p = None
     if args.parameters:
         p = _parameters(args.parameters)
@@ -370,12 +380,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
     else:
         print(f"{IDENTIFIED}: no identified parameter set (make identify); logging the recordings "
               "without their simulation", file=sys.stderr)
-    files = write_all(paths, args.out, p, progress=sys.stderr.isatty())
-    print(f"{args.out}: {len(files)} .rrd files")
-    few = len(files) <= 8
-    command = " ".join(shlex.quote(c) for c in viewer_command(files if few else []))
-    if not few:
-        command += f" {shlex.quote(str(args.out))}/*.rrd"
+    files = write_all(paths, args.out, p, full_rate)
+    sizes = ", ".join(f"{f.relative_to(args.out)} ({f.stat().st_size / 1e6:.0f} MB)" for f in files)
+    print(f"{args.out}: {sizes}")
+    command = " ".join(shlex.quote(c) for c in viewer_command(files))
     if args.no_open or not has_display():
         print(f"open them with: {command}")
     else:
@@ -614,12 +622,17 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
                      help="validate the component-identified set as it is (no refinement on the training split)")
     val.set_defaults(func=_cmd_validate)
 
-    view = _command(sub, "view", "recordings (and their simulation) as Rerun .rrd files, opened in the viewer")
+    view = _command(sub, "view", "a campaign's recordings (and their simulation) in Rerun, opened in the viewer",
+                    "Write the shaker and damping runs as shaker.rrd and the characterisation runs as "
+                    "characterisation.rrd (docs/rerun.md), and open them in the Rerun viewer when there is a display.")
     view.add_argument("files", nargs="*", metavar="RECORDING", help="recordings to view (default: the folder's)")
     view.add_argument("--recordings", metavar="DIR", help=f"folder of recordings (default {DEFAULT_RECORDINGS})")
     view.add_argument("--parameters", metavar="SEAT", help=f"the seat whose simulation is overlaid on the shaker "
                       f"runs: {seat_help} (default: {IDENTIFIED} when it exists, else no simulation)")
     view.add_argument("--out", type=Path, default=Path("out/rerun"), metavar="DIR", help="folder of the .rrd files")
+    view.add_argument("--full-rate", nargs="+", action="extend", default=[], metavar="RECORDING",
+                      help="shaker or damping recordings to write also as a file of their own with the simulation "
+                      "at full rate (runs/<recording>.rrd; the campaign's file holds it decimated)")
     view.add_argument("--no-open", action="store_true", help="write the files only")
     view.set_defaults(func=_cmd_view)
 

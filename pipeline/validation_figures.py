@@ -39,19 +39,19 @@ def _find(conds: list[Condition], seat: str, load: float, exc: str) -> Condition
     return next((c for c in conds if (c.seat, c.load, c.excitation) == (seat, load, exc)), None)
 
 
-def _pooled(c: Condition, which: str) -> Transmissibility:
+def pooled_of(c: Condition, which: str) -> Transmissibility:
     """The condition's platform → seat transmissibility from its runs' pooled spectra."""
     return pooled([getattr(r, which).transmissibility for r in c.runs])
 
 
-def _band(ax, excitation: str, classes: dict[str, InputClass]) -> None:
+def class_band(ax, excitation: str, classes: dict[str, InputClass]) -> None:
     """Shade the input class's band (ISO 7096)."""
     cls = classes.get(excitation)
     if cls is not None:
         ax.axvspan(*cls.band, color="0.95", zorder=0, label=f"input band {cls.band[0]:g}-{cls.band[1]:g} Hz")
 
 
-def _psd_panel(ax, t: Transmissibility, simulated: Transmissibility | None, title: str) -> None:
+def psd_panel(ax, t: Transmissibility, simulated: Transmissibility | None, title: str) -> None:
     m = t.band(*F_RANGE)
     ax.loglog(t.f[m], t.G_xx[m], "k:", lw=0.8, label="platform")
     ax.loglog(t.f[m], t.G_yy[m], "-", lw=0.9, label="seat, measured")
@@ -65,7 +65,7 @@ def _masked(x: np.ndarray, ok: np.ndarray) -> np.ndarray:
     return np.where(ok, x, np.nan)
 
 
-def _transmissibility_panel(ax, t: Transmissibility, simulated: Transmissibility | None, coherence_min: float,
+def transmissibility_panel(ax, t: Transmissibility, simulated: Transmissibility | None, coherence_min: float,
                             title: str) -> None:
     """Ha and |H1| measured (|H1| with its 95 % random-error band), Ha simulated; log-log; values
     where the measured coherence is below ``coherence_min`` drawn thin grey; the resonance
@@ -108,13 +108,13 @@ def fig7(conds: list[Condition], reference: Reference, excitations: tuple[str, .
         if c is None:
             row[0].set_title(f"{exc}: no runs")
             continue
-        t, t_sim = _pooled(c, "measured"), _pooled(c, "simulated")
+        t, t_sim = pooled_of(c, "measured"), pooled_of(c, "simulated")
         n = f"{len(c.runs)} runs pooled"
-        _psd_panel(row[0], t, t_sim, f"{exc}: acceleration PSDs")
-        _transmissibility_panel(row[1], t, t_sim, coherence_min, f"{exc}: transmissibility ({n})")
+        psd_panel(row[0], t, t_sim, f"{exc}: acceleration PSDs")
+        transmissibility_panel(row[1], t, t_sim, coherence_min, f"{exc}: transmissibility ({n})")
         _coherence_panel(row[2], [("measured", t)], coherence_min, f"{exc}: coherence, platform → seat")
         for ax in row:
-            _band(ax, exc, classes)
+            class_band(ax, exc, classes)
     for ax in axes[0]:  # the same curves in every row: one legend per column
         legend(ax, fontsize=7)
     for ax in axes.ravel():
@@ -165,7 +165,7 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
             c = _find(conds, seat_name, load, exc)
             if c is None:
                 continue
-            t = _pooled(c, "measured")
+            t = pooled_of(c, "measured")
             parts.append((seat_name, t))
             m = t.band(*F_RANGE)
             if seat_name == comparison.baseline:
@@ -184,7 +184,7 @@ def loads_figure(conds: list[Condition], comparison: Comparison, excitations: tu
         row[1].axvline(lo, color="C3", lw=0.7, ls="--")
         row[1].axvline(hi, color="C3", lw=0.7, ls="--", label=f"comparison band {lo:g}-{hi:g} Hz (§5.3)")
         for ax in row:
-            _band(ax, exc, classes)
+            class_band(ax, exc, classes)
         row[0].set(ylabel="PSD [(m/s²)²/Hz]", title=f"{exc}: measured acceleration PSDs")
         row[1].set(ylabel="Ha [-]", title=f"{exc}: measured transmissibility (grey: γ² < {coherence_min:g})")
         decades(row[0])

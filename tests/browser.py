@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "chrome")
+GPU_SOFTWARE = ("--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist")
 
 
 def executable() -> str | None:
@@ -37,7 +38,9 @@ class Page:
 class Browser:
     """Headless Chromium with one page, driven over the DevTools pipe."""
 
-    def __init__(self, width: int = 1280, height: int = 1600, timeout: float = 60.0):
+    def __init__(self, width: int = 1280, height: int = 1600, timeout: float = 60.0, webgl: bool = False):
+        """``webgl``: software WebGL (SwiftShader) for a page that draws with the GPU (Rerun's web
+        viewer); else no GPU at all."""
         exe = executable()
         if exe is None:
             raise FileNotFoundError("no chromium on PATH (make browser installs Debian's)")
@@ -52,7 +55,8 @@ class Browser:
             os.dup2(b, 4)
 
         self._proc = subprocess.Popen(
-            [exe, "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run",
+            [exe, "--headless=new", "--no-sandbox", *(GPU_SOFTWARE if webgl else ("--disable-gpu",)),
+             "--disable-dev-shm-usage", "--no-first-run",
              "--remote-debugging-pipe", f"--user-data-dir={self._profile}", f"--window-size={width},{height}",
              "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, close_fds=False,
@@ -122,6 +126,15 @@ class Browser:
             elif m == "Network.requestWillBeSent":
                 page.requests.append(p["request"]["url"])
         return page
+
+    def navigate(self, url: str, settle_s: float = 0.0) -> None:
+        """Load ``url``, wait for its load event and then ``settle_s`` seconds (a page that keeps
+        drawing after it loaded)."""
+        self._events.clear()
+        self.send("Page.navigate", session=True, url=url)
+        self._wait_for("Page.loadEventFired")
+        if settle_s:
+            self.evaluate(f"new Promise(r => setTimeout(r, {int(settle_s * 1000)}))")
 
     def evaluate(self, expression: str):
         """The value of a JavaScript expression in the page (a promise awaited)."""
