@@ -1,8 +1,8 @@
 """The layouts the Rerun files open on (one per application id, so that each opens as designed).
 
-Shaker runs (``seat-rig-shaker``), in tabs: the reference condition measured against simulated,
-one tab per excitation; conventional against modified at each load and excitation; the runs of the
-reference condition against each other; every other condition. Each time view opens on the whole
+Shaker and damping runs of one load (``seat-rig-shaker-<load>kg``), in tabs: the reference seat
+measured against simulated, one tab per excitation; conventional against modified at each
+excitation; the reference seat's runs against each other; the other seat's conditions. Each time view opens on the whole
 run with its y range set by the series it shows (not by the buffer lines), and the spectra are the
 condition's image. Characterisation runs (``seat-rig-characterisation``): a tab per recording, a
 view per channel beside its force–displacement loop and its metadata. The side panels open
@@ -106,27 +106,27 @@ def runs_tab(runs: Sequence[ShakerRun]) -> rrb.Container:
                         f"runs {', '.join(str(r.meta.run) for r in runs)}")
 
 
-def shaker(runs: Sequence[ShakerRun], reference: tuple[str, float]) -> rrb.Blueprint:
-    """The shaker file's layout; ``reference`` the (seat, load) opened first."""
+def shaker(runs: Sequence[ShakerRun], reference: str) -> rrb.Blueprint:
+    """The layout of one load's file; the ``reference`` seat's conditions open first (else the first seat's)."""
     by_condition: dict[str, list[ShakerRun]] = {}
-    for r in sorted(runs, key=lambda r: (r.meta.seat, r.meta.load_mass, r.excitation, r.meta.run)):
+    for r in sorted(runs, key=lambda r: (r.meta.seat, r.excitation, r.meta.run)):
         by_condition.setdefault(r.condition, []).append(r)
-    at_reference = [rs for rs in by_condition.values() if (rs[0].meta.seat, rs[0].meta.load_mass) == reference]
-    if not at_reference:
-        at_reference = [next(iter(by_condition.values()))]
-    others = [rs for rs in by_condition.values() if not any(rs is a for a in at_reference)]
-    pairs: dict[tuple[float, str], list[ShakerRun]] = {}
+    seats = sorted({r.meta.seat for r in runs}, key=lambda s: (s != reference, s))
+    first = [rs for rs in by_condition.values() if rs[0].meta.seat == seats[0]]
+    others = [rs for rs in by_condition.values() if rs[0].meta.seat != seats[0]]
+    pairs: dict[str, list[ShakerRun]] = {}
     for rs in by_condition.values():
-        pairs.setdefault((rs[0].meta.load_mass, rs[0].excitation), []).append(rs[0])
-    tabs: list = [condition_tab(rs[0]) for rs in at_reference]
-    compared = [comparison_tab(rs) for rs in pairs.values() if len(rs) > 1]
+        pairs.setdefault(rs[0].excitation, []).append(rs[0])
+    tabs: list = [condition_tab(rs[0]) for rs in first]
+    compared = [comparison_tab(sorted(rs, key=lambda r: r.meta.seat not in seats[:1])) for rs in pairs.values()
+                if len(rs) > 1]
     if compared:
         tabs.append(rrb.Tabs(*compared, name="seats against each other"))
-    repeated = [runs_tab(rs) for rs in at_reference if len(rs) > 1]
+    repeated = [runs_tab(rs) for rs in first if len(rs) > 1]
     if repeated:
         tabs.append(rrb.Tabs(*repeated, name="runs against each other"))
     if others:
-        tabs.append(rrb.Tabs(*(condition_tab(rs[0]) for rs in others), name="every other condition"))
+        tabs.append(rrb.Tabs(*(condition_tab(rs[0]) for rs in others), name="the other seat"))
     return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=0), collapse_panels=True)
 
 

@@ -1,10 +1,11 @@
 """``make view``: a campaign's recordings as Rerun files under ``out/rerun/``, opened in the viewer
 when there is a display.
 
-- ``shaker.rrd`` (application id ``seat-rig-shaker``): every shaker and damping run, measured at
-  full rate, its simulation decimated (:mod:`pipeline.decimation`), the spectra of each load and
-  excitation as images; one recording, so that the viewer overlays seats, runs, and measured
-  against simulated.
+- ``shaker_<load>kg.rrd`` (application id ``seat-rig-shaker-<load>kg``): every shaker and damping
+  run at that load, measured at full rate, its simulation decimated (:mod:`pipeline.decimation`),
+  the spectra of each excitation as images; one recording per load, so that the viewer overlays
+  seats, runs, and measured against simulated. (One file of all 56 runs of the paper's campaign,
+  556 MB, overran the web viewer's memory budget: it dropped the first runs as the last loaded.)
 - ``characterisation.rrd`` (``seat-rig-characterisation``): every characterisation run at full
   rate, each with its force–displacement loop as an image.
 - ``runs/<recording>.rrd`` (``seat-rig-run``), for the recordings asked for with ``--full-rate``:
@@ -47,8 +48,14 @@ from seat.parallel import thread_map
 from seat.progress import phase
 from validation.metrics import pooled
 
-SHAKER, CHARACTERISATION, RUNS = "shaker.rrd", "characterisation.rrd", "runs"
-APPLICATIONS = {SHAKER: "seat-rig-shaker", CHARACTERISATION: "seat-rig-characterisation", RUNS: "seat-rig-run"}
+CHARACTERISATION, RUNS = "characterisation.rrd", "runs"
+APPLICATIONS = {CHARACTERISATION: "seat-rig-characterisation", RUNS: "seat-rig-run"}
+
+
+def shaker_file(load: float) -> tuple[str, str]:
+    """(file name, application id) of the shaker and damping runs at ``load`` [kg]: a layout of
+    their own entities for each load, so each its own application id."""
+    return f"shaker_{load:g}kg.rrd", f"seat-rig-shaker-{load:g}kg"
 LOOP_POINTS = 20_000  # a loop's image draws at most this many points
 
 
@@ -133,18 +140,11 @@ def write_all(paths: list[Path], out_dir: Path, p: seat.SeatParameters | None,
         loops = {path: d for path, rec in characterisation if (d := _loop_drawing(rec, path, Path(tmp)))}
         with phase("figures", total=len(drawings) + len(loops)):
             draw_forked([draw for _, draw in (*drawings.values(), *loops.values())])
-        if runs:
-            with phase(f"writing {SHAKER}"):
-                reference = (PAPER.reference.seat, PAPER.reference.load)
-                with _rrd(out_dir / SHAKER, APPLICATIONS[SHAKER], blueprints.shaker(runs, reference)) as stream:
-                    stream.log("/info", rr.TextDocument(_about(runs, p), media_type=rr.MediaType.MARKDOWN),
-                               static=True)
-                    for entity, (png, _) in drawings.items():  # the small things first: a viewer shows them
-                        image(stream, entity, png)            # while the runs load
-                    first = sorted(runs, key=lambda r: ((r.meta.seat, r.meta.load_mass) != reference, r.meta.run))
-                    for run in first:
-                        log_shaker_run(stream, run, limits)
-            written.append(out_dir / SHAKER)
+        for load in sorted({r.meta.load_mass for r in runs}):
+            at_load = [r for r in runs if r.meta.load_mass == load]
+            name, application = shaker_file(load)
+            with phase(f"writing {name}"):
+                written.append(_write_shaker(out_dir / name, application, at_load, p, limits, drawings))
         if characterisation:
             with phase(f"writing {CHARACTERISATION}"):
                 tabs = [blueprints.characterisation_tab(
@@ -160,6 +160,20 @@ def write_all(paths: list[Path], out_dir: Path, p: seat.SeatParameters | None,
             written.append(out_dir / CHARACTERISATION)
         written += _full_rate(full, out_dir / RUNS, p, limits, drawings)
     return written
+
+
+def _write_shaker(path: Path, application: str, runs: list[ShakerRun], p: seat.SeatParameters | None,
+                  limits: seat.SeatParameters, drawings: dict[str, tuple[Path, Callable[[], None]]]) -> Path:
+    """The shaker and damping runs of one load as ``path``: its notes and spectra first (a viewer
+    shows them while the runs load), then the runs, the reference seat's first."""
+    reference = PAPER.reference.seat
+    with _rrd(path, application, blueprints.shaker(runs, reference)) as stream:
+        stream.log("/info", rr.TextDocument(_about(runs, p), media_type=rr.MediaType.MARKDOWN), static=True)
+        for entity in sorted({blueprints.spectra_entity(r.meta.load_mass, r.excitation) for r in runs}):
+            image(stream, entity, drawings[entity][0])
+        for run in sorted(runs, key=lambda r: (r.meta.seat != reference, r.meta.seat, r.meta.run)):
+            log_shaker_run(stream, run, limits)
+    return path
 
 
 def _full_rate(recs: dict[Path, recordings.Recording], folder: Path, p: seat.SeatParameters | None,

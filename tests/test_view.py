@@ -21,7 +21,7 @@ import recordings
 import seat
 from pipeline import decimation, rerun_blueprints
 from pipeline.rerun_log import shaker_run
-from pipeline.view import APPLICATIONS, CHARACTERISATION, RUNS, SHAKER, write_all
+from pipeline.view import APPLICATIONS, CHARACTERISATION, RUNS, shaker_file, write_all
 from recordings.virtual_rig import RigConfig, Truth, plan, record
 from tests.conftest import run_pipeline
 from validation.shaker import seat_for, simulation
@@ -75,12 +75,15 @@ def made(tmp_path_factory):
 
 def test_one_file_per_kind_of_view_each_under_its_application_id(made):
     _, files, out = made
-    assert files == [out / SHAKER, out / CHARACTERISATION, out / RUNS / f"{SHAKER_RUNS[0]}.rrd"]
-    for path, kind in zip(files, (SHAKER, CHARACTERISATION, RUNS), strict=True):
+    shaker, application = shaker_file(100.0)
+    assert (shaker, application) == ("shaker_100kg.rrd", "seat-rig-shaker-100kg")
+    assert files == [out / shaker, out / CHARACTERISATION, out / RUNS / f"{SHAKER_RUNS[0]}.rrd"]
+    ids = [application, APPLICATIONS[CHARACTERISATION], APPLICATIONS[RUNS]]
+    for path, expected in zip(files, ids, strict=True):
         reader = rr.chunk.RrdReader(path)
-        assert {e.application_id for e in reader.recordings()} == {APPLICATIONS[kind]}
+        assert {e.application_id for e in reader.recordings()} == {expected}
         assert reader.blueprints(), f"{path.name}: no blueprint stored"
-    assert len(set(APPLICATIONS.values())) == 3  # distinct ids: the blueprints do not collide
+    assert len(set(ids) | {shaker_file(50.0)[1]}) == 4  # distinct ids: the blueprints do not collide
 
 
 def test_every_measured_sample_at_full_rate_under_its_condition(made):

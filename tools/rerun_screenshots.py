@@ -1,5 +1,5 @@
 """Screenshots of the Rerun files as a user sees them: Rerun's own web viewer in headless Chromium
-(software WebGL), one of the shaker file on its first tab and one each of a friction and a buffers
+(software WebGL), one of the 100 kg shaker file on its first tab and one each of a friction and a buffers
 run in the characterisation file. ``make rerun-screenshots`` (after ``make recordings``) writes
 docs/rerun_shaker.png, docs/rerun_friction.png and docs/rerun_buffers.png; look at them.
 """
@@ -15,14 +15,14 @@ import time
 from pathlib import Path
 
 import seat
-from pipeline.view import CHARACTERISATION, SHAKER, write_all
+from pipeline.view import CHARACTERISATION, shaker_file, write_all
 from tests.browser import Browser
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORDINGS = ROOT / "data" / "recordings"
 IDENTIFIED = ROOT / "out" / "identification" / "parameters.toml"
 SIZE = (1600, 1000)  # px
-SETTLE_S = {SHAKER: 150.0, CHARACTERISATION: 60.0}  # software WebGL draws slowly: at 20 s a tab was still empty
+SETTLE_S = {"shaker": 150.0, CHARACTERISATION: 60.0}  # software WebGL draws slowly: at 20 s a tab was still empty
 
 
 def _free_port() -> int:
@@ -61,7 +61,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         write_all(paths, out, p, open_on="friction_1Hz")
-        shoot(out / SHAKER, ROOT / "docs" / "rerun_shaker.png", SETTLE_S[SHAKER])
+        shoot(out / shaker_file(100.0)[0], ROOT / "docs" / "rerun_shaker.png", SETTLE_S["shaker"])
         shoot(out / CHARACTERISATION, ROOT / "docs" / "rerun_friction.png", SETTLE_S[CHARACTERISATION])
         characterisation = [path for path in paths if not path.stem.startswith(("shaker", "damping"))]
         write_all(characterisation, out, p, open_on="buffers_80mm")
