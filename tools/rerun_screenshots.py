@@ -6,7 +6,9 @@ docs/rerun_shaker.png, docs/rerun_friction.png and docs/rerun_buffers.png; look 
 
 from __future__ import annotations
 
+import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -36,7 +38,7 @@ def shoot(rrd: Path, png: Path, settle_s: float) -> None:
     web, grpc = _free_port(), _free_port()
     server = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), str(rrd), "--web-viewer",
                                "--web-viewer-port", str(web), "--port", str(grpc)],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     try:
         deadline = time.monotonic() + 60
         for line in server.stdout:
@@ -46,8 +48,8 @@ def shoot(rrd: Path, png: Path, settle_s: float) -> None:
         with Browser(width=SIZE[0], height=SIZE[1], timeout=settle_s + 120, webgl=True) as browser:
             browser.navigate(url, settle_s=settle_s)
             browser.screenshot(png)
-    finally:
-        server.terminate()
+    finally:  # the rerun script starts the viewer's binary as its child: the whole group
+        os.killpg(server.pid, signal.SIGTERM)
         server.wait(timeout=30)
     print(f"{png}: {rrd.name} in the web viewer")
 
