@@ -102,12 +102,12 @@ paper-plant: $(STAMP)
 	$(BIN)/python -m pipeline identify --recordings $(PAPER_PLANT) --out out/paper_plant/identification
 	$(BIN)/python -m pipeline validate --recordings $(PAPER_PLANT) --identification out/paper_plant/identification --out out/paper_plant/validation
 
-# the campaign in Rerun: out/rerun/shaker.rrd (every shaker and damping run, the identified seat's
-# simulation decimated) and out/rerun/characterisation.rrd, opened in the viewer when there is a
+# the campaign in Rerun: out/rerun/shaker_<load>kg.rrd (the shaker and damping runs of each load, the
+# identified seat's simulation decimated) and out/rerun/characterisation.rrd, opened in the viewer when there is a
 # display; FILES="a.mcap b.mcap" picks recordings, FULL_RATE="a.mcap" adds out/rerun/runs/a.rrd
 # with the simulation at full rate (docs/rerun.md)
 view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
-	$(BIN)/python -m pipeline view $(FILES) --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/rerun $(if $(FULL_RATE),--full-rate $(FULL_RATE))
+	$(BIN)/python -m pipeline view $(FILES) --recordings $(or $(RECORDINGS),$(RIG_RECORDINGS)) --out out/rerun $(foreach f,$(FULL_RATE),--full-rate $(f))
 
 # the Rerun files in Rerun's web viewer (headless Chromium, software WebGL), as a user sees them:
 # docs/rerun_shaker.png, docs/rerun_friction.png, docs/rerun_buffers.png (about 6 minutes)

@@ -222,10 +222,10 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     from identification.common import IdentificationError
     from pipeline.identify import identify
 
+    start = _parameters(args.start) if args.start else None  # the options' mistakes before any recording
     folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
     if not args.recordings:
         _virtual_rig_if_empty(folder)
-    start = _parameters(args.start) if args.start else None
     try:
         _, results, out = identify(folder, args.out, base=start)
     except IdentificationError as exc:
@@ -312,11 +312,11 @@ def _validate(args: argparse.Namespace) -> int:
     except LimitsError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    parameters = _parameter_file(args.parameters, args.out) if args.parameters else \
+        args.identification / "parameters.toml"
     folder = Path(args.recordings) if args.recordings else DEFAULT_RECORDINGS
     if not args.recordings:
         _virtual_rig_if_empty(folder)
-    parameters = _parameter_file(args.parameters, args.out) if args.parameters else \
-        args.identification / "parameters.toml"
     if not args.parameters:
         why = _stale(parameters, folder)
         if why:
@@ -354,8 +354,15 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from pipeline.view import has_display, open_viewer, viewer_command, write_all
     from recordings import catalogue, read_meta
 
+    full_rate = [Path(f) for f in args.full_rate]
+    for f in full_rate:  # the options' mistakes before anything is recorded, said or written
+        kind = catalogue.KINDS.get(read_meta(f).test_kind)
+        if kind is None or kind.role != catalogue.VALIDATION:
+            raise RecordingError(f"--full-rate {f}: not a shaker or damping run (the characterisation runs are "
+                                 "at full rate in characterisation.rrd)")
+    p = _parameters(args.parameters) if args.parameters else (seat.load(IDENTIFIED) if IDENTIFIED.exists() else None)
     if args.files:
-        paths = [Path(f) for f in args.files]
+        paths = list(dict.fromkeys(Path(f) for f in args.files))  # a recording named twice is viewed once
         missing = [p for p in paths if not p.is_file()]
         if missing:
             raise RecordingError(f"{missing[0]}: no such recording")
@@ -366,21 +373,13 @@ def _cmd_view(args: argparse.Namespace) -> int:
         paths = sorted(folder.glob("*.mcap"))
         if not paths:
             raise RecordingError(f"{folder}: no recordings (.mcap) to view")
-    full_rate = [Path(f) for f in args.full_rate]
-    for f in full_rate:  # before anything is said or written
-        kind = catalogue.KINDS.get(read_meta(f).test_kind)
-        if kind is None or kind.role != catalogue.VALIDATION:
-            raise RecordingError(f"--full-rate {f}: not a shaker or damping run (the characterisation runs are "
-                                 "at full rate in characterisation.rrd)")
-    p = None
-    if args.parameters:
-        p = _parameters(args.parameters)
-    elif IDENTIFIED.exists():
-        p = seat.load(IDENTIFIED)
-    else:
-        print(f"{IDENTIFIED}: no identified parameter set (make identify); logging the recordings "
-              "without their simulation", file=sys.stderr)
-    files = write_all(paths, args.out, p, full_rate)
+    if p is None:
+        print(f"{IDENTIFIED}: no identified parameter set (make identify, or seat-rig identify); the recordings "
+              "without their simulation" + (", and --full-rate files with none" if full_rate else ""),
+              file=sys.stderr)
+    # about 10 MB a 180 s shaker run, 31 MB a full-rate file (docs/rerun.md): a margin over both
+    with claimed(args.out, 12e6 * len(paths) + 35e6 * len(full_rate)):
+        files = write_all(paths, args.out, p, full_rate)
     sizes = ", ".join(f"{f.relative_to(args.out)} ({f.stat().st_size / 1e6:.0f} MB)" for f in files)
     print(f"{args.out}: {sizes}")
     command = " ".join(shlex.quote(c) for c in viewer_command(files))
@@ -507,12 +506,51 @@ class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescrip
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
-        if "default" in text or action.default in (None, False, [], argparse.SUPPRESS) or not action.option_strings:
+        unset = action.default is None or action.default is False or action.default == [] \
+            or action.default == argparse.SUPPRESS or action.default == ""
+        if "default" in text or unset or not action.option_strings:
             return text
         return text + " (default: %(default)s)"
 
 
 QUIET_HELP = "no progress on stderr (errors and failed checks still go there)"
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with its mistakes in one line (not the usage block first)."""
+
+    def error(self, message: str):
+        hint = " (recordings are described by `inspect` now)" if "invalid choice: 'check'" in message else ""
+        self.exit(2, f"{self.prog}: error: {message}{hint}; see {self.prog} --help\n")
+
+
+def _count(text: str) -> int:
+    """A whole number >= 0 (a seed, a number of draws)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a whole number >= 0")
+    return n
+
+
+def _positive(text: str) -> float:
+    """A finite number > 0 (a duration, a mass)."""
+    try:
+        x = float(text)
+    except ValueError:
+        x = math.nan
+    if not (math.isfinite(x) and x > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number > 0")
+    return x
+
+
+def _one_or_more(text: str) -> int:
+    n = _count(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a whole number >= 1")
+    return n
 
 
 def _quiet(default: object) -> argparse.ArgumentParser:
@@ -533,7 +571,7 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
 
     names = ", ".join(seat.named_seats())
     seat_help = SEAT_HELP.format(names=names)
-    parser = argparse.ArgumentParser(prog=prog, description=DESCRIPTION,
+    parser = _Parser(prog=prog, description=DESCRIPTION,
                                      epilog=EXIT_STATUS, formatter_class=_HelpFormatter, parents=[_quiet(False)])
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
                         help="print the version and exit")
@@ -543,7 +581,7 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
     psub = params.add_subparsers(dest="action", required=True, metavar="ACTION")
     show = _command(psub, "show", "print a parameter set as TOML (SI) with derived figures")
     show.add_argument("source", metavar="SEAT", help=seat_help)
-    show.add_argument("--load", type=float, default=None, metavar="KG",
+    show.add_argument("--load", type=_positive, default=None, metavar="KG",
                       help="load mass for the derived figures [kg] (default: the set's own m)")
     show.set_defaults(func=_cmd_params_show)
     pcheck = _command(psub, "check", "check parameter files: every value present, in range, in its unit")
@@ -565,7 +603,7 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
 
     rec = _command(sub, "recordings", "record every test of the paper on the virtual rig")
     rec.add_argument("--out", type=Path, default=DEFAULT_RECORDINGS, metavar="DIR", help="folder to record into")
-    rec.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the plant's noise and excitations")
+    rec.add_argument("--seed", type=_count, default=1, metavar="N", help="seed of the plant's noise and excitations")
     rec.add_argument("--truth", metavar="SEAT", help=f"the plant's (modified) seat: {seat_help} "
                      "(default: Appendix A's modified seat)")
     rec.add_argument("--ideal", action="store_true", help="no sensor effects, no shear inertia")
@@ -577,7 +615,7 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
     rec.add_argument("--plant", choices=("default", "paper-like"), default="default",
                      help="the plant's unmodelled effects: the default (4 kg of shear inertia) or those whose "
                      "departure from the model is the paper's seat's (docs/paper.md section 6)")
-    rec.add_argument("--shaker-seconds", type=float, default=None, metavar="SECONDS",
+    rec.add_argument("--shaker-seconds", type=_positive, default=None, metavar="SECONDS",
                      help="duration of each shaker run (default: the campaign's)")
     rec.add_argument("--campaign", metavar="FILE", help="campaign file: seats, loads, excitations and runs to "
                      "record (default: the paper's)")
@@ -604,12 +642,12 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
     val.add_argument("--recordings", metavar="DIR", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, "
                      "made by the virtual rig when empty)")
     val.add_argument("--parameters", metavar="SEAT", help=f"the seat to validate: {seat_help} (default: "
-                     "IDENTIFICATION/parameters.toml, identified first when it is missing or when the SHA-256 "
-                     "of a recording it was identified from no longer matches)")
+                     "parameters.toml of the --identification folder, identified first when it is missing or "
+                     "when the SHA-256 of a recording it was identified from no longer matches)")
     val.add_argument("--identification", type=Path, default=Path("out/identification"), metavar="DIR",
                      help="identification folder")
     val.add_argument("--out", type=Path, default=Path("out/validation"), metavar="DIR", help="validation folder")
-    val.add_argument("--samples", type=int, default=SAMPLES, metavar="N",
+    val.add_argument("--samples", type=_count, default=SAMPLES, metavar="N",
                      help="parameter draws for the uncertainty (0: none)")
     val.add_argument("--campaign", metavar="FILE", help="campaign file: the reference condition of Table 1, the "
                      "comparison of the loads check, the figures (default: the paper's, "
@@ -623,16 +661,18 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
     val.set_defaults(func=_cmd_validate)
 
     view = _command(sub, "view", "a campaign's recordings (and their simulation) in Rerun, opened in the viewer",
-                    "Write the shaker and damping runs as shaker.rrd and the characterisation runs as "
+                    "Write the shaker and damping runs as shaker_<load>kg.rrd (one file per load) and the "
+                    "characterisation runs as "
                     "characterisation.rrd (docs/rerun.md), and open them in the Rerun viewer when there is a display.")
     view.add_argument("files", nargs="*", metavar="RECORDING", help="recordings to view (default: the folder's)")
-    view.add_argument("--recordings", metavar="DIR", help=f"folder of recordings (default {DEFAULT_RECORDINGS})")
+    view.add_argument("--recordings", metavar="DIR", help=f"folder of recordings (default {DEFAULT_RECORDINGS}, "
+                      "made by the virtual rig when empty)")
     view.add_argument("--parameters", metavar="SEAT", help=f"the seat whose simulation is overlaid on the shaker "
                       f"runs: {seat_help} (default: {IDENTIFIED} when it exists, else no simulation)")
     view.add_argument("--out", type=Path, default=Path("out/rerun"), metavar="DIR", help="folder of the .rrd files")
-    view.add_argument("--full-rate", nargs="+", action="extend", default=[], metavar="RECORDING",
-                      help="shaker or damping recordings to write also as a file of their own with the simulation "
-                      "at full rate (runs/<recording>.rrd; the campaign's file holds it decimated)")
+    view.add_argument("--full-rate", action="append", default=[], metavar="RECORDING",
+                      help="a shaker or damping recording to write also as a file of its own with the simulation "
+                      "at full rate (runs/<recording>.rrd; the load's file holds it decimated; repeat)")
     view.add_argument("--no-open", action="store_true", help="write the files only")
     view.set_defaults(func=_cmd_view)
 
@@ -653,8 +693,8 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
                      "appendix-a, the paper's Appendix A)")
     opt.add_argument("--grid", type=int, default=10, metavar="N", help="values per decision variable (N³ designs)")
     opt.add_argument("--duration", type=float, default=120.0, metavar="SECONDS", help="length of WNP per design")
-    opt.add_argument("--load", type=float, default=100.0, metavar="KG", help="load mass [kg]")
-    opt.add_argument("--seed", type=int, default=1, metavar="N", help="the WNP realisation")
+    opt.add_argument("--load", type=_positive, default=100.0, metavar="KG", help="load mass [kg]")
+    opt.add_argument("--seed", type=_count, default=1, metavar="N", help="the WNP realisation")
     opt.add_argument("--exposure-hours", type=float, default=None, metavar="HOURS",
                      help="constrain A(8) to 1.15 m/s² for this many hours of exposure a day (default: no "
                      "exposure constraint)")
@@ -667,7 +707,7 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
                      "flat acceleration calibrated to 71 mm")
     opt.add_argument("--scheduler", default=None, metavar="ADDRESS", help="dask scheduler address (default: "
                      "$DASK_SCHEDULER_ADDRESS, else a LocalCluster)")
-    opt.add_argument("--workers", type=int, default=2, metavar="N", help="LocalCluster workers")
+    opt.add_argument("--workers", type=_one_or_more, default=2, metavar="N", help="LocalCluster workers")
     opt.add_argument("--serial", action="store_true", help="no dask: evaluate the designs in this process")
     opt.add_argument("--out", type=Path, default=Path("out/optimisation"), metavar="DIR", help="folder of the study")
     opt.add_argument("--no-figures", action="store_true", help="write the tables and report without figures")

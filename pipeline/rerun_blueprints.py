@@ -98,8 +98,8 @@ def runs_tab(runs: Sequence[ShakerRun]) -> rrb.Container:
     """The runs of one condition against each other, measured."""
     t_end = max(float(r.t[-1]) for r in runs)
     first = runs[0]
-    views = [plot("seat acceleration [m/s²] of each run, measured", [f"{r.entity}/measured/acceleration" for r in runs],
-                  t_end, y_range(*(r.measured["a_seat"].to_numpy() for r in runs))),
+    views = [plot("acceleration [m/s²] of each run, measured", [f"{r.entity}/measured/acceleration" for r in runs],
+                  t_end, y_range(*(r.measured[c].to_numpy() for r in runs for c in ("a_platform", "a_seat")))),
              plot("relative displacement z [m] of each run, measured", [f"{r.entity}/measured/displacement"
                   for r in runs], t_end, y_range(*(r.measured["z"].to_numpy() for r in runs)))]
     return rrb.Vertical(*views, name=f"{first.meta.seat} {first.meta.load_mass:g} kg {first.excitation}: "

@@ -66,7 +66,12 @@ def _rrd(path: Path, application: str, blueprint):
     tmp = path.with_name(path.name + ".partial")
     stream = rr.RecordingStream(application, recording_id=f"{application}:{path.stem}")
     stream.save(tmp, default_blueprint=blueprint)
-    yield stream
+    try:
+        yield stream
+    except BaseException:
+        stream.disconnect()
+        tmp.unlink(missing_ok=True)  # no half file left beside the whole ones
+        raise
     stream.flush()
     stream.disconnect()
     tmp.replace(path)
@@ -138,7 +143,7 @@ def write_all(paths: list[Path], out_dir: Path, p: seat.SeatParameters | None,
     with tempfile.TemporaryDirectory(prefix=".view-", dir=out_dir.parent if out_dir.parent.exists() else None) as tmp:
         drawings = _spectra_drawings(runs, Path(tmp))
         loops = {path: d for path, rec in characterisation if (d := _loop_drawing(rec, path, Path(tmp)))}
-        with phase("figures", total=len(drawings) + len(loops)):
+        with phase(f"{len(drawings) + len(loops)} figures"):
             draw_forked([draw for _, draw in (*drawings.values(), *loops.values())])
         for load in sorted({r.meta.load_mass for r in runs}):
             at_load = [r for r in runs if r.meta.load_mass == load]

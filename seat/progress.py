@@ -8,8 +8,9 @@ without it stays silent. Code that takes time marks its steps with :func:`phase`
     seconds = step.seconds
 
 On a terminal a step with a ``total`` is a tqdm bar; in a log (stderr not a terminal) it is a line
-when it starts, one at each quarter, and one when it ends, with its time. Every line starts with
-the command's name, so a log of several commands reads apart.
+when it starts, one at each quarter it crosses (a step of four items or fewer: none), and one when
+it ends, with its time. An uncounted step is a line when it starts and one when it ends, anywhere.
+Every line starts with the command's name, so a log of several commands reads apart.
 """
 
 from __future__ import annotations
@@ -69,7 +70,7 @@ class Step:
             from tqdm import tqdm
 
             self._bar = tqdm(total=total, desc=f"{reporter.command}: {name}", file=reporter.stream, leave=False)
-        elif not reporter.bar:
+        else:  # on a terminal too: an uncounted step says what runs until it ends
             reporter.line(f"{name}" + (f": {total} to do" if total else "") + " ...")
 
     def advance(self, n: int = 1, note: str | None = None) -> None:
@@ -83,9 +84,12 @@ class Step:
                 self._reporter.line(note)
             if self._bar is not None:
                 self._bar.update(n)
-            elif self.total and not self._reporter.bar and not note:  # a note is the step's line
-                while self._quarter < len(QUARTERS) and self.done >= QUARTERS[self._quarter] * self.total:
-                    self._quarter += 1
+            elif self.total and self.total >= len(QUARTERS) + 1 and not self._reporter.bar and not note:
+                crossed = self._quarter  # a note is the step's line; a short step has only its end
+                while crossed < len(QUARTERS) and self.done >= QUARTERS[crossed] * self.total:
+                    crossed += 1
+                if crossed > self._quarter and self.done < self.total:
+                    self._quarter = crossed
                     self._reporter.line(f"{self.name}: {self.done}/{self.total} "
                                         f"({time.perf_counter() - self._t0:.1f} s)")
 

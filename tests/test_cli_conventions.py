@@ -51,7 +51,8 @@ def test_help_shows_defaults_plain_text_and_exit_statuses(path, parser):
         assert marker not in text, f"{' '.join(path)}: reST {marker!r} in its help"
     assert re.search(r"^  0 .*\n  1 .*check failed.*\n  2 .*mistake", text, re.M), "exit statuses"
     for action in parser._actions:
-        shown = action.option_strings and action.default not in (None, False, [], argparse.SUPPRESS)
+        unset = action.default is None or action.default is False or action.default in ([], "", argparse.SUPPRESS)
+        shown = action.option_strings and not unset  # 0 is a default to show (0 == False: compared by identity)
         if shown:
             options = text[text.index("\noptions:"):]
             entry = re.search(rf"^  {re.escape(action.option_strings[-1])}\b.*?(?=^  \S|^\S|\Z)", options, re.M | re.S)
@@ -100,3 +101,43 @@ def test_a_named_seat_is_validated_from_a_file_of_its_values(tmp_path):
     assert seat.load(path) == seat.named("modified")
     with pytest.raises(seat.ParameterError, match="no_such_seat"):
         _parameter_file("no_such_seat", tmp_path / "validation")
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    (("recordings", "--seed", "-1"), "--seed"), (("recordings", "--shaker-seconds", "nan"), "--shaker-seconds"),
+    (("recordings", "--shaker-seconds", "inf"), "--shaker-seconds"), (("params", "show", "modified", "--load", "0"),
+                                                                      "--load"),
+    (("optimise", "--seed", "-1"), "--seed"), (("optimise", "--workers", "0"), "--workers"),
+    (("import-csv", "x.csv", "--test", "bogus"), "--test")])
+def test_an_options_mistake_is_one_line_before_anything_runs(args, named):
+    res = run_pipeline(*args)
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and named in res.stderr, res.stderr
+    assert res.stdout == "" and "Traceback" not in res.stderr
+
+
+def test_the_old_command_name_points_to_the_new():
+    res = run_pipeline("check", "x.mcap")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "`inspect`" in res.stderr
+
+
+def test_a_default_of_zero_is_shown(monkeypatch):
+    monkeypatch.setenv("COLUMNS", "1000")
+    text = dict(PARSERS)[("import-csv",)].format_help()
+    assert re.search(r"--skip-rows N +lines before the header row \(default: 0\)", text)
+
+
+def test_a_seat_name_mistake_is_found_before_the_virtual_rig_records(tmp_path):
+    """In a folder without recordings, identify and validate would have the virtual rig record
+    first (16 s, 100 MB): a wrong --start or --parameters is said before that."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    for args in (("identify", "--start", "nosuchseat"), ("validate", "--parameters", "nosuchseat"),
+                 ("view", "--parameters", "nosuchseat")):
+        res = subprocess.run([sys.executable, "-m", "pipeline", "--quiet", *args], cwd=tmp_path, env=env,
+                             capture_output=True, text=True, timeout=120)
+        assert res.returncode == 2 and res.stderr.count("\n") == 1 and "nosuchseat" in res.stderr, res.stderr
+        assert not (tmp_path / "data").exists(), args

@@ -65,3 +65,11 @@ def test_a_terminal_gets_a_bar_and_the_notes_as_lines():
     assert "identify: stages" in text and "\r" in text  # tqdm redraws its bar in place
     assert "identify: stage geometry: 0.1 s\n" in text
     assert "2 to do ..." not in text  # the bar, not the log's lines
+
+
+def test_a_short_step_has_only_its_start_and_end():
+    log = io.StringIO()
+    with reporting("view", log), phase("reading the recordings", total=1) as step:
+        step.advance()
+    lines = log.getvalue().splitlines()
+    assert len(lines) == 2 and lines[0] == "view: reading the recordings: 1 to do ..." and "done (1/1" in lines[1]
