@@ -54,6 +54,17 @@ class InputClass:
         return g
 
 
+def section_polynomials(order: int, fc: float, kind: str) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(numerator, denominator) in s, highest power first, of each Butterworth section that
+    :func:`_sections` evaluates (their product is the edge): what a shaping filter of the class is
+    built from, one section after another."""
+    wn = 2 * np.pi * fc
+    if order == 1:
+        return [((np.array([wn]) if kind == "lp" else np.array([1.0, 0.0])), np.array([1.0, wn]))]
+    return [(np.array([wn * wn]) if kind == "lp" else np.array([1.0, 0.0, 0.0]), np.array([1.0, wn / q, wn * wn]))
+            for q in _BUTTER_Q[order]]
+
+
 def _sections(s: np.ndarray, order: int, fc: float, kind: str) -> np.ndarray:
     wn = 2 * np.pi * fc
     h = np.ones_like(s)

@@ -46,6 +46,21 @@ class Weighting:
                          / (1 + s / (self.Q6 * w["f6"]) + (s / w["f6"]) ** 2) * (w["f5"] / w["f6"]) ** 2)
         return np.where(f == 0, 0.0, h)
 
+    def sections(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """(numerator, denominator) in s, highest power first, of each stage of the same H(s): the
+        band limits, the transition and the step, for a state-space filter of one section after
+        another (the LQ limit's weighted acceleration, optimisation.lq_limit)."""
+        w = {k: 2 * np.pi * getattr(self, k) for k in ("f1", "f2", "f3", "f4", "f5", "f6")}
+        q = 1 / np.sqrt(2)
+        out = [(np.array([1.0, 0.0, 0.0]), np.array([1.0, w["f1"] / q, w["f1"] ** 2])),
+               (np.array([w["f2"] ** 2]), np.array([1.0, w["f2"] / q, w["f2"] ** 2])),
+               (self.K * w["f4"] ** 2 / w["f3"] * np.array([1.0, w["f3"]]), np.array([1.0, w["f4"] / self.Q4,
+                                                                                      w["f4"] ** 2]))]
+        if np.isfinite(self.f5):
+            out.append((np.array([1.0, w["f5"] / self.Q5, w["f5"] ** 2]), np.array([1.0, w["f6"] / self.Q6,
+                                                                                      w["f6"] ** 2])))
+        return out
+
 
 WK = Weighting("Wk", 0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91)
 WD = Weighting("Wd", 0.4, 100.0, 2.0, 2.0, 0.63, np.inf, 1.0, np.inf, 1.0)

@@ -1,0 +1,187 @@
+"""How far any suspension could go: the LQ-optimal limit of eq. 1 for a given input (issue 18).
+
+The seat about its ride height, linear, with the whole suspension force u between platform and
+seat (eq. 2 with the spring, damper, friction and buffers replaced by u; the static force that
+carries the load is left out, as it is in any deviation from the ride height):
+
+    M z̈ = u − M a_p,      the seat's acceleration ẍ = z̈ + a_p = u / M = v,
+
+M the moving mass (load + m_s + m_sh), z the relative displacement from ride height, a_p the
+platform acceleration. The input is the output of a shaping filter driven by white noise w of
+intensity W (E[w(t) w(t+τ)] = W δ(τ)): a_p = C_f x_f + D_f w, ẋ_f = A_f x_f + B_f w. An ISO 7096
+class's PSD is rational (Butterworth edges of a flat acceleration spectrum, recordings.excitation),
+so its shaping filter is exact: G(f) = A |H_hp H_lp(j2πf)|², one-sided, and W = A / 2.
+
+Eq. 1, J = c1 E[ẍ²] + c2 E[z²], is then a linear-quadratic cost in the state (z, ż, x_f) and the
+control v: Q = c2 on z, R = c1. With the Wk weighting on the acceleration (Wk's state-space filter
+driven by v, validation.weighting), J = c1 E[ẍ_w²] + c2 E[z²]; Wk is strictly proper, so the cost
+would not penalise v itself and the optimum would not exist (unbounded acceleration above Wk's
+band costs nothing): :data:`UNWEIGHTED_SHARE` of c1 E[ẍ²] is added, stated with each result. The
+optimal full-state feedback v = −K x follows from the algebraic Riccati equation
+(scipy.linalg.solve_continuous_are); the closed loop's covariance from its Lyapunov equation
+(scipy.linalg.solve_continuous_lyapunov), and from it the r.m.s. travel, acceleration and weighted
+acceleration. A passive linear seat (stiffness k, damping c) is the same system with
+v = −(k z + c ż) / M, so it is measured the same way (:func:`passive`).
+
+The 1-DOF isolator under white-noise acceleration has the trade-off in closed form
+(docs/optimisation.md, "The LQ limit"): σ_a = (√3 / 2) · W^(2/3) · σ_z^(−1/3).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg, signal
+
+from recordings.excitation import InputClass, section_polynomials
+from validation.weighting import WK, Weighting
+
+UNWEIGHTED_SHARE = 1e-3  # of c1 E[ẍ²] added to a Wk-weighted cost, which alone has no optimum
+
+
+@dataclass(frozen=True)
+class Filter:
+    """A linear filter ẋ = A x + B w, y = C x + D w (w scalar)."""
+
+    A: np.ndarray
+    B: np.ndarray  # (n, 1)
+    C: np.ndarray  # (1, n)
+    D: float
+
+    @property
+    def order(self) -> int:
+        return self.A.shape[0]
+
+    @classmethod
+    def of(cls, num: np.ndarray, den: np.ndarray) -> Filter:
+        A, B, C, D = signal.tf2ss(num, den)
+        return cls(np.atleast_2d(A), np.atleast_2d(B).reshape(-1, 1), np.atleast_2d(C).reshape(1, -1),
+                   float(np.squeeze(D)))
+
+    def then(self, other: Filter) -> Filter:
+        """This filter's output into ``other``."""
+        n, m = self.order, other.order
+        A = np.zeros((n + m, n + m))
+        A[:n, :n], A[n:, n:], A[n:, :n] = self.A, other.A, other.B @ self.C
+        return Filter(A, np.vstack([self.B, other.B * self.D]), np.hstack([other.D * self.C, other.C]),
+                      other.D * self.D)
+
+    @classmethod
+    def cascade(cls, sections: Sequence[tuple[np.ndarray, np.ndarray]]) -> Filter:
+        """Second-order sections one after another: far better conditioned than one realisation of
+        their product (Wk's companion form had a condition number of 10¹³)."""
+        out = cls.of(*sections[0])
+        for section in sections[1:]:
+            out = out.then(cls.of(*section))
+        return out
+
+
+@dataclass(frozen=True)
+class Input:
+    """The platform acceleration as the output of ``shaping`` driven by white noise of intensity W."""
+
+    name: str
+    shaping: Filter
+    W: float  # the white noise's intensity: E[w(t) w(t+τ)] = W δ(τ)
+
+
+def white(W: float) -> Input:
+    """White-noise platform acceleration of intensity ``W`` [(m/s²)² s] (the closed form's case)."""
+    return Input("white", Filter(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), 1.0), W)
+
+
+def shaped(cls: InputClass) -> Input:
+    """The class's spectrum as a shaping filter (exact for its Butterworth edges; a tilted one has none)."""
+    if cls.slope:
+        raise ValueError(f"{cls.name}: a tilted spectrum (slope {cls.slope:g}) has no rational shaping filter")
+    sections = section_polynomials(cls.hp_order, cls.hp_hz, "hp") + section_polynomials(cls.lp_order, cls.lp_hz, "lp")
+    return Input(cls.name, Filter.cascade(sections), cls.A / 2)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One closed loop: its r.m.s. travel [m], acceleration and Wk-weighted acceleration [m/s²]."""
+
+    ratio: float  # c2 / c1 [1/s⁴] (NaN for a passive design)
+    travel: float
+    acceleration: float
+    weighted: float
+
+
+class _Model:
+    """States [z, ż, x_f, x_w]: the seat, the input's shaping filter, Wk driven by the seat's acceleration v."""
+
+    def __init__(self, source: Input, weighting: Weighting = WK):
+        f, wk = source.shaping, Filter.cascade(weighting.sections())
+        nf, nw = f.order, wk.order
+        n = 2 + nf + nw
+        self.A = np.zeros((n, n))
+        self.A[0, 1] = 1.0
+        self.A[1, 2:2 + nf] = -f.C[0]  # z̈ = v − a_p
+        self.A[2:2 + nf, 2:2 + nf] = f.A
+        self.A[2 + nf:, 2 + nf:] = wk.A
+        self.B = np.zeros((n, 1))  # the control v
+        self.B[1, 0] = 1.0
+        self.B[2 + nf:, 0] = wk.B[:, 0]
+        self.G = np.zeros((n, 1))  # the white noise
+        self.G[1, 0] = -f.D
+        self.G[2:2 + nf, 0] = f.B[:, 0]
+        self.Cw = np.zeros((1, n))  # ẍ_w = C_w x_w + D_w v, D_w = 0 (Wk strictly proper)
+        self.Cw[0, 2 + nf:] = wk.C[0]
+        if abs(wk.D) > 0:
+            raise ValueError("the weighting is not strictly proper")
+        self.W = source.W
+        self.nf = nf
+
+    def covariance(self, K: np.ndarray) -> np.ndarray:
+        """The closed loop's state covariance (Lyapunov), solved in diagonally balanced coordinates."""
+        A = self.A - self.B @ K
+        if np.max(np.linalg.eigvals(A).real) >= 0:
+            raise ValueError("the closed loop is not stable")
+        _, (scale, _) = linalg.matrix_balance(A, permute=False, separate=True)
+        Ab = A / scale[:, None] * scale[None, :]  # T⁻¹ A T with T = diag(scale)
+        G = self.G / scale[:, None]
+        Sb = linalg.solve_continuous_lyapunov(Ab, -self.W * (G @ G.T))
+        return Sb * scale[:, None] * scale[None, :]
+
+    def point(self, K: np.ndarray, ratio: float) -> Point:
+        S = self.covariance(K)
+        return Point(ratio, float(np.sqrt(S[0, 0])), float(np.sqrt((K @ S @ K.T)[0, 0])),
+                     float(np.sqrt((self.Cw @ S @ self.Cw.T)[0, 0])))
+
+
+def optimal(source: Input, ratio: float, weighted: bool = False) -> Point:
+    """The LQ optimum of J = E[ẍ²] + ratio · E[z²] (``weighted``: E[ẍ_w²] + UNWEIGHTED_SHARE E[ẍ²]
+    + ratio · E[z²]), c1 = 1 without loss: only c2 / c1 moves the optimum."""
+    m = _Model(source)
+    n = m.A.shape[0]
+    Q = np.zeros((n, n))
+    Q[0, 0] = ratio
+    R = np.array([[1.0]])
+    if weighted:
+        Q += m.Cw.T @ m.Cw
+        R = np.array([[UNWEIGHTED_SHARE]])
+    P = linalg.solve_continuous_are(m.A, m.B, Q, R)
+    K = np.linalg.solve(R, m.B.T @ P)
+    return m.point(K, ratio)
+
+
+def front(source: Input, ratios: Sequence[float], weighted: bool = False) -> list[Point]:
+    """The LQ trade-off for each c2 / c1 in ``ratios``."""
+    return [optimal(source, r, weighted) for r in ratios]
+
+
+def passive(source: Input, k_per_mass: float, c_per_mass: float) -> Point:
+    """A passive linear seat: v = −(k z + c ż) / M, given as k / M [1/s²] and c / M [1/s]."""
+    m = _Model(source)
+    K = np.zeros((1, m.A.shape[0]))
+    K[0, 0], K[0, 1] = k_per_mass, c_per_mass
+    return m.point(K, float("nan"))
+
+
+def closed_form_acceleration(W: float, travel: float) -> float:
+    """The 1-DOF LQ limit under white-noise acceleration of intensity W: the r.m.s. acceleration
+    [m/s²] at r.m.s. travel ``travel`` [m] (docs/optimisation.md)."""
+    return float(np.sqrt(3.0) / 2 * W ** (2 / 3) * travel ** (-1 / 3))

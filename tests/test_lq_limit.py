@@ -1,0 +1,80 @@
+"""The LQ limit of eq. 1 (optimisation.lq_limit) against closed forms and the optimality it claims."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from optimisation import lq_limit as lq
+from recordings.excitation import CLASSES, wnp
+from validation.weighting import WK
+
+RATIOS = np.logspace(1, 7, 13)  # c2 / c1 [1/s⁴]: travels from about 0.1 m down to 1 mm under the classes
+
+
+def _response(f: lq.Filter, hz: np.ndarray) -> np.ndarray:
+    return np.array([(f.C @ np.linalg.solve(2j * np.pi * x * np.eye(f.order) - f.A, f.B))[0, 0] + f.D for x in hz])
+
+
+@pytest.mark.parametrize("cls", [CLASSES["EM3"], CLASSES["EM6"], CLASSES["WNP"], wnp("paper-fit")],
+                         ids=lambda c: c.name)
+def test_the_shaping_filter_gives_the_class_psd(cls):
+    """One-sided G(f) = 2 W |H(j2πf)|² against the class's own PSD (recordings.excitation)."""
+    source = lq.shaped(cls)
+    hz = np.logspace(-1, 2, 60)
+    np.testing.assert_allclose(2 * source.W * np.abs(_response(source.shaping, hz)) ** 2, cls.psd(hz), rtol=1e-9)
+
+
+def test_the_weighting_filter_is_wk():
+    hz = np.logspace(-1, 2.5, 60)
+    np.testing.assert_allclose(_response(lq.Filter.cascade(WK.sections()), hz), WK.response(hz), rtol=1e-10)
+
+
+def test_a_passive_isolator_under_white_noise_against_its_closed_form():
+    """z̈ + 2ζω ż + ω² z = −a_p, a_p white of intensity W: E[z²] = W / (4ζω³), E[ẍ²] = Wω (1/(4ζ) + ζ)."""
+    W = 0.3
+    for hz, zeta in ((1.0, 0.2), (2.0, 0.7), (0.7, 1.3)):
+        w = 2 * np.pi * hz
+        p = lq.passive(lq.white(W), w * w, 2 * zeta * w)
+        assert p.travel == pytest.approx(np.sqrt(W / (4 * zeta * w**3)), rel=1e-9)
+        assert p.acceleration == pytest.approx(np.sqrt(W * w * (1 / (4 * zeta) + zeta)), rel=1e-9)
+
+
+def test_the_lq_front_under_white_noise_is_the_closed_form_within_1_percent():
+    """docs/optimisation.md: the optimum is ζ = 1/√2, ω = (c2/c1)^(1/4), and σ_a = (√3/2) W^(2/3) σ_z^(−1/3)."""
+    W = 0.5
+    for point in lq.front(lq.white(W), RATIOS):
+        assert point.acceleration == pytest.approx(lq.closed_form_acceleration(W, point.travel), rel=0.01)
+        assert point.travel == pytest.approx(np.sqrt(W / (2 * np.sqrt(2) * point.ratio ** 0.75)), rel=0.01)
+
+
+def _cost(p: lq.Point, ratio: float, weighted: bool) -> float:
+    if weighted:
+        return p.weighted**2 + lq.UNWEIGHTED_SHARE * p.acceleration**2 + ratio * p.travel**2
+    return p.acceleration**2 + ratio * p.travel**2
+
+
+@pytest.mark.parametrize("source", [lq.white(0.5), lq.shaped(CLASSES["EM3"]), lq.shaped(CLASSES["EM6"]),
+                                    lq.shaped(wnp("paper-fit"))], ids=lambda s: s.name)
+@pytest.mark.parametrize("weighted", [False, True], ids=["unweighted", "Wk"])
+def test_no_passive_linear_design_lies_below_the_lq_optimum(source, weighted):
+    """Random passive seats (0.5-4 Hz, ζ 0.05-1.5): eq. 1's cost never below the LQ optimum's at
+    the same c2/c1, and the LQ front's acceleration at a design's own travel never above its."""
+    rng = np.random.default_rng(18)
+    ratios = np.logspace(0, 8, 17)
+    optima = [lq.optimal(source, r, weighted) for r in ratios]
+    for _ in range(25):
+        w = 2 * np.pi * rng.uniform(0.5, 4.0)
+        design = lq.passive(source, w * w, 2 * rng.uniform(0.05, 1.5) * w)
+        for r, best in zip(ratios, optima, strict=True):
+            assert _cost(design, r, weighted) >= _cost(best, r, weighted) * (1 - 1e-9)
+    if not weighted:
+        travel = np.array([p.travel for p in optima])
+        accel = np.array([p.acceleration for p in optima])
+        order = np.argsort(travel)
+        for _ in range(25):
+            w = 2 * np.pi * rng.uniform(0.5, 4.0)
+            design = lq.passive(source, w * w, 2 * rng.uniform(0.05, 1.5) * w)
+            if travel.min() <= design.travel <= travel.max():
+                limit = np.exp(np.interp(np.log(design.travel), np.log(travel[order]), np.log(accel[order])))
+                assert design.acceleration >= limit * 0.99  # 1 %: the front interpolated between 17 points
