@@ -134,6 +134,9 @@ class _Model:
             raise ValueError("the weighting is not strictly proper")
         self.W = source.W
         self.nf = nf
+        self.Cf = np.zeros((1, n))  # a_p = C_f x_f + D_f w
+        self.Cf[0, 2:2 + nf] = f.C[0]
+        self.Df = f.D
 
     def covariance(self, K: np.ndarray) -> np.ndarray:
         """The closed loop's state covariance (Lyapunov), solved in diagonally balanced coordinates."""
@@ -152,9 +155,10 @@ class _Model:
                      float(np.sqrt((self.Cw @ S @ self.Cw.T)[0, 0])))
 
 
-def optimal(source: Input, ratio: float, weighted: bool = False) -> Point:
-    """The LQ optimum of J = E[ẍ²] + ratio · E[z²] (``weighted``: E[ẍ_w²] + UNWEIGHTED_SHARE E[ẍ²]
-    + ratio · E[z²]), c1 = 1 without loss: only c2 / c1 moves the optimum."""
+def gain(source: Input, ratio: float, weighted: bool = False) -> np.ndarray:
+    """The LQ-optimal feedback v = −K x (states of :class:`_Model`) for J = E[ẍ²] + ratio · E[z²]
+    (``weighted``: E[ẍ_w²] + UNWEIGHTED_SHARE E[ẍ²] + ratio · E[z²]); c1 = 1 without loss: only
+    c2 / c1 moves the optimum."""
     m = _Model(source)
     n = m.A.shape[0]
     Q = np.zeros((n, n))
@@ -164,8 +168,44 @@ def optimal(source: Input, ratio: float, weighted: bool = False) -> Point:
         Q += m.Cw.T @ m.Cw
         R = np.array([[UNWEIGHTED_SHARE]])
     P = linalg.solve_continuous_are(m.A, m.B, Q, R)
-    K = np.linalg.solve(R, m.B.T @ P)
-    return m.point(K, ratio)
+    return np.linalg.solve(R, m.B.T @ P)
+
+
+def closed_loop(source: Input, K: np.ndarray, ratio: float = float("nan")) -> Point:
+    """The r.m.s. values of the closed loop v = −K x from its covariance."""
+    return _Model(source).point(K, ratio)
+
+
+def optimal(source: Input, ratio: float, weighted: bool = False) -> Point:
+    """The LQ optimum's r.m.s. values from its covariance (:func:`gain`)."""
+    return closed_loop(source, gain(source, ratio, weighted), ratio)
+
+
+def passive_gain(source: Input, k_per_mass: float, c_per_mass: float) -> np.ndarray:
+    """The feedback of a passive linear seat, v = −(k z + c ż) / M."""
+    K = np.zeros((1, _Model(source).A.shape[0]))
+    K[0, 0], K[0, 1] = k_per_mass, c_per_mass
+    return K
+
+
+def response(source: Input, K: np.ndarray, spectrum: np.ndarray, n: int, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """The closed loop v = −K x simulated on a platform acceleration record of ``n`` samples at
+    ``fs`` [Hz] given as its rfft ``spectrum`` (recordings.excitation.spectrum: the sweep's own
+    realisation, before its end tapers): (z [m], ẍ [m/s²]). An LTI system's periodic steady state:
+    at each bin the closed loop's transfer from the shaping filter's input, driven by the bin's
+    acceleration over the filter's response. The record is the class's spectrum with random
+    phases, so that input is white at every bin but DC, where the filter's response is 0."""
+    m = _Model(source)
+    A = m.A - m.B @ K
+    lam, V = np.linalg.eig(A)
+    VinvG = np.linalg.solve(V, m.G)[:, 0]
+    s = 2j * np.pi * np.fft.rfftfreq(n, 1 / fs)
+    X = V @ (VinvG[:, None] / (s[None, :] - lam[:, None]))  # (states, bins): (sI − A)⁻¹ G
+    H = (m.Cf @ X)[0] + m.Df  # the shaping filter's response (the control does not reach its states)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.where(np.abs(H) > 0, spectrum / H, 0.0)
+    w[0] = 0.0
+    return np.fft.irfft(X[0] * w, n), np.fft.irfft((-K @ X)[0] * w, n)
 
 
 def front(source: Input, ratios: Sequence[float], weighted: bool = False) -> list[Point]:
@@ -175,10 +215,7 @@ def front(source: Input, ratios: Sequence[float], weighted: bool = False) -> lis
 
 def passive(source: Input, k_per_mass: float, c_per_mass: float) -> Point:
     """A passive linear seat: v = −(k z + c ż) / M, given as k / M [1/s²] and c / M [1/s]."""
-    m = _Model(source)
-    K = np.zeros((1, m.A.shape[0]))
-    K[0, 0], K[0, 1] = k_per_mass, c_per_mass
-    return m.point(K, float("nan"))
+    return closed_loop(source, passive_gain(source, k_per_mass, c_per_mass))
 
 
 def closed_form_acceleration(W: float, travel: float) -> float:

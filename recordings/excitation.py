@@ -179,6 +179,31 @@ def band_rms(x: np.ndarray, fs: float, band: tuple[float, float]) -> float:
     return float(np.sqrt(np.sum(w * np.abs(X) ** 2)) / x.size)
 
 
+def _draw(c: InputClass, duration: float, fs: float, seed: int, random_amplitude: bool) -> np.ndarray:
+    """The rfft bins of a record of ``c`` drawn from ``seed``, before its level and tapers."""
+    n = round(duration * fs)
+    if n < 4 * round(TAPER_S * fs):
+        raise RecordingError(f"duration: {duration!r} s is too short for an excitation at {fs!r} Hz")
+    rng = np.random.default_rng(seed)
+    f = np.fft.rfftfreq(n, 1 / fs)
+    amplitude = np.sqrt(c.psd(f) * (fs / n) / 2) * n
+    amplitude[0] = 0.0
+    X = amplitude * np.exp(2j * np.pi * rng.random(f.size))
+    if random_amplitude:
+        X *= np.sqrt(-np.log1p(-rng.random(f.size)))  # Rayleigh with E[r²] = 1
+    return X
+
+
+def spectrum(cls: InputClass | str, duration: float, fs: float, seed: int, *,
+             random_amplitude: bool = False) -> np.ndarray:
+    """The rfft of :func:`synthesise`'s record before its tapers: its bins as drawn from ``seed``,
+    at the class's r.m.s. over its band (what a linear system's periodic response to the record is
+    computed from, optimisation.lq_limit)."""
+    c = input_class(cls) if isinstance(cls, str) else cls
+    X = _draw(c, duration, fs, seed, random_amplitude)
+    return X * (c.rms / band_rms(np.fft.irfft(X, round(duration * fs)), fs, c.band))
+
+
 def synthesise(cls: InputClass | str, duration: float, fs: float, seed: int, *,
                random_amplitude: bool = False) -> np.ndarray:
     """Platform acceleration [m/s²] with the class's target PSD, from ``seed``.
@@ -190,17 +215,7 @@ def synthesise(cls: InputClass | str, duration: float, fs: float, seed: int, *,
     drive file's does, and :func:`conformance` tells which pass).
     """
     c = input_class(cls) if isinstance(cls, str) else cls
-    n = round(duration * fs)
-    if n < 4 * round(TAPER_S * fs):
-        raise RecordingError(f"duration: {duration!r} s is too short for an excitation at {fs!r} Hz")
-    rng = np.random.default_rng(seed)
-    f = np.fft.rfftfreq(n, 1 / fs)
-    amplitude = np.sqrt(c.psd(f) * (fs / n) / 2) * n
-    amplitude[0] = 0.0
-    X = amplitude * np.exp(2j * np.pi * rng.random(f.size))
-    if random_amplitude:
-        X *= np.sqrt(-np.log1p(-rng.random(f.size)))  # Rayleigh with E[r²] = 1
-    a = np.fft.irfft(X, n)
+    a = np.fft.irfft(_draw(c, duration, fs, seed, random_amplitude), round(duration * fs))
     a *= c.rms / band_rms(a, fs, c.band)
     m = round(TAPER_S * fs)
     ramp = 0.5 * (1 - np.cos(np.pi * np.arange(m) / m))

@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 from optimisation import lq_limit as lq
+from recordings import excitation
 from recordings.excitation import CLASSES, wnp
-from validation.weighting import WK
+from validation.metrics import rms
+from validation.weighting import WK, weight
 
 RATIOS = np.logspace(1, 7, 13)  # c2 / c1 [1/s⁴]: travels from about 0.1 m down to 1 mm under the classes
 
@@ -78,3 +80,31 @@ def test_no_passive_linear_design_lies_below_the_lq_optimum(source, weighted):
             if travel.min() <= design.travel <= travel.max():
                 limit = np.exp(np.interp(np.log(design.travel), np.log(travel[order]), np.log(accel[order])))
                 assert design.acceleration >= limit * 0.99  # 1 %: the front interpolated between 17 points
+
+
+@pytest.mark.parametrize("cls", [CLASSES["EM3"], CLASSES["EM6"], wnp("paper-fit")], ids=lambda c: c.name)
+@pytest.mark.parametrize("weighted", [False, True], ids=["unweighted", "Wk"])
+def test_the_closed_loop_on_the_sweeps_realisation_agrees_with_its_covariance_within_2_percent(cls, weighted):
+    """Issue 18's 2 % between the covariance and the controlled system simulated on the record the
+    sweep uses (120 s at 1 kHz, seed 1): travel and Wk-weighted acceleration at every c2/c1, the
+    unweighted acceleration where it is the cost's. (With Wk in the cost the optimum's unweighted
+    acceleration carries content above the record's 500 Hz, which the covariance counts and no
+    1 kHz record can hold: 13 % for EM6.)"""
+    fs, duration = 1000.0, 120.0
+    source, X = lq.shaped(cls), excitation.spectrum(cls, duration, fs, 1)
+    for ratio in (1e1, 1e3, 1e5, 1e7):
+        K = lq.gain(source, ratio, weighted)
+        expected = lq.closed_loop(source, K, ratio)
+        z, v = lq.response(source, K, X, round(duration * fs), fs)
+        assert rms(z) == pytest.approx(expected.travel, rel=0.02)
+        assert rms(weight(v, fs)) == pytest.approx(expected.weighted, rel=0.02)
+        if not weighted:
+            assert rms(v) == pytest.approx(expected.acceleration, rel=0.02)
+
+
+def test_the_spectrum_is_the_records_before_its_tapers():
+    fs, duration, n = 1000.0, 30.0, 30000
+    record = excitation.synthesise("EM3", duration, fs, 4)
+    again = np.fft.irfft(excitation.spectrum("EM3", duration, fs, 4), n)
+    inner = slice(round(excitation.TAPER_S * fs), -round(excitation.TAPER_S * fs))
+    np.testing.assert_allclose(again[inner], record[inner], rtol=0, atol=1e-12 * np.abs(record).max())
