@@ -222,3 +222,89 @@ def closed_form_acceleration(W: float, travel: float) -> float:
     """The 1-DOF LQ limit under white-noise acceleration of intensity W: the r.m.s. acceleration
     [m/s²] at r.m.s. travel ``travel`` [m] (docs/optimisation.md)."""
     return float(np.sqrt(3.0) / 2 * W ** (2 / 3) * travel ** (-1 / 3))
+
+
+# --- the limit beside a passive seat (issue 18 items 1-2) ------------------------------------------
+
+RATIOS = np.logspace(-1, 9, 41)  # c2 / c1 [1/s⁴] of the front: travels from beyond a seat's to a few mm
+
+
+@dataclass(frozen=True)
+class Seat:
+    """A seat on a record, as the sweep measures it, and its r.m.s. travel."""
+
+    seat: float  # SEAT (Wk r.m.s. seat / platform)
+    travel: float  # peak-to-peak relative displacement [m] (eq. 23)
+    rms_travel: float  # m
+    a_w: float  # Wk-weighted r.m.s. seat acceleration [m/s²]
+    linear: tuple[float, float]  # its statistical linearisation at this input: (k/M [1/s²], c/M [1/s])
+
+
+def measure(p, acc: np.ndarray, fs: float, load: float) -> Seat:
+    """The seat ``p`` simulated on ``acc``, and its statistical linearisation at that level: the
+    suspension force per unit moving mass regressed on the deviations of z and ż (the least-squares
+    equivalent spring and damper, which for a Gaussian response is Kazakov's statistical
+    linearisation)."""
+    import seat as seat_model
+    from validation.metrics import peak_to_peak
+    from validation.metrics import rms as rms_of
+    from validation.weighting import weight
+
+    out = seat_model.simulate(p, acc, fs, load)
+    z, zd, x_ddot = (out[c].to_numpy() for c in ("z", "z_dot", "x_ddot"))
+    dz = z - z.mean()
+    coef, *_ = np.linalg.lstsq(np.column_stack([dz, zd]), -(x_ddot - x_ddot.mean()), rcond=None)
+    a_w = rms_of(weight(x_ddot, fs))
+    return Seat(a_w / rms_of(weight(acc, fs)), peak_to_peak(z), rms_of(dz), a_w, (float(coef[0]), float(coef[1])))
+
+
+@dataclass(frozen=True)
+class FrontPoint:
+    """The Wk-weighted LQ optimum at one c2/c1, from its covariance and simulated on the record."""
+
+    ratio: float
+    rms_travel: float  # m, covariance
+    a_w: float  # m/s², covariance
+    travel: float  # peak-to-peak [m] on the record (eq. 23)
+    seat: float  # SEAT on the record
+
+
+@dataclass(frozen=True)
+class Limit:
+    """How far the passive seats are from the LQ limit on one input."""
+
+    excitation: str
+    conventional: Seat
+    optimum: Seat
+    front: tuple[FrontPoint, ...]
+    lq_seat: float  # SEAT the limit reaches at the optimum's eq.-23 travel (NaN: outside the front)
+    share: float  # (SEAT conventional − optimum) / (SEAT conventional − LQ at the optimum's travel)
+
+
+def limit(conventional, optimum, cls: InputClass, duration: float, fs: float, seed: int, load: float,
+          ratios: Sequence[float] = RATIOS) -> Limit:
+    """The Wk-weighted LQ front on the record of ``cls`` (``seed``), and where the conventional and
+    the optimised seat lie against it."""
+    from recordings import excitation
+    from validation.metrics import peak_to_peak
+    from validation.metrics import rms as rms_of
+    from validation.weighting import weight
+
+    acc = excitation.synthesise(cls, duration, fs, seed)
+    a_wp = rms_of(weight(acc, fs))
+    source, X, n = shaped(cls), excitation.spectrum(cls, duration, fs, seed), round(duration * fs)
+    points = []
+    for r in ratios:
+        K = gain(source, r, weighted=True)
+        cov = closed_loop(source, K, r)
+        z, v = response(source, K, X, n, fs)
+        points.append(FrontPoint(r, cov.travel, cov.weighted, peak_to_peak(z), rms_of(weight(v, fs)) / a_wp))
+    conv, opt = measure(conventional, acc, fs, load), measure(optimum, acc, fs, load)
+    travel = np.array([q.travel for q in points])
+    seats = np.array([q.seat for q in points])
+    order = np.argsort(travel)
+    inside = travel.min() <= opt.travel <= travel.max()
+    lq_seat = float(np.exp(np.interp(np.log(opt.travel), np.log(travel[order]), np.log(seats[order])))) \
+        if inside else float("nan")
+    share = (conv.seat - opt.seat) / (conv.seat - lq_seat) if inside and conv.seat > lq_seat else float("nan")
+    return Limit(cls.name, conv, opt, tuple(points), lq_seat, float(share))

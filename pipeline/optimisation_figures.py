@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 import seat
-from optimisation import characteristics
+from optimisation import characteristics, pareto
 from optimisation.design import BOUNDS, PAPER_OPTIMUM, to_unit
 from optimisation.table2 import DURATION_S, EXCITATIONS, FS, LOAD, conventional_of
 from pipeline.plotting import decades, draw_forked, frequency_axis, plt, save
@@ -193,11 +193,41 @@ def fig13_14(o, path13: Path, path14: Path) -> None:
     _save(fig, path14)
 
 
+def lq_limit(o, path: Path) -> None:
+    """SEAT against eq. 23's travel on each input of ``o.limits``: on the sweep's (WNP) its designs
+    and their non-dominated set in these axes; the conventional seat, the optimum and the LQ front."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, max(1, len(o.limits)), figsize=(6.5 * max(1, len(o.limits)), 4.8), squeeze=False)
+    for ax, L in zip(axes[0], o.limits, strict=False):
+        if L.excitation == o.settings.wnp.name:
+            d = o.designs
+            ax.plot(d["travel"] * 1e3, d["seat"], ".", color="0.75", ms=3, label="passive designs of the sweep")
+            best = d.iloc[pareto.non_dominated(d[["travel", "seat"]].to_numpy())].sort_values("travel")
+            ax.plot(best["travel"] * 1e3, best["seat"], "k-", lw=1, label="their front (SEAT, travel)")
+        q = sorted(L.front, key=lambda p: p.travel)
+        ax.plot([p.travel * 1e3 for p in q], [p.seat for p in q], "C0-o", ms=3, lw=1.2,
+                label="LQ limit of eq. 1 with Wk (simulated on the record)")
+        ax.plot(L.conventional.travel * 1e3, L.conventional.seat, "ks", label="conventional seat")
+        ax.plot(L.optimum.travel * 1e3, L.optimum.seat, "r*", ms=12, label="optimum")
+        if np.isfinite(L.lq_seat):
+            ax.plot([L.optimum.travel * 1e3] * 2, [L.lq_seat, L.optimum.seat], "r:", lw=1)
+            ax.annotate(f"limit {L.lq_seat:.3f}; the optimum takes {L.share:.0%} of the gain",
+                        (L.optimum.travel * 1e3, L.lq_seat), textcoords="offset points", xytext=(-6, 4), ha="right",
+                        fontsize=8)
+        top = 1.25 * max(L.conventional.travel, L.optimum.travel) * 1e3
+        ax.set(xlabel="peak-to-peak travel [mm] (eq. 23)", ylabel="SEAT (Wk)", title=L.excitation,
+               xlim=(0, top), ylim=(0, 1.1 * max(1.0, L.conventional.seat)))
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    _save(fig, path)
+
+
 def draw_all(o, folder: Path) -> None:
-    """Figs. 9-14 into ``folder``, in parallel (:func:`pipeline.plotting.draw_forked`)."""
+    """Figs. 9-14 and the LQ limit's into ``folder``, in parallel (:func:`pipeline.plotting.draw_forked`)."""
     folder.mkdir(parents=True, exist_ok=True)
     draw_forked([lambda: fig9(o, folder / "fig9_characteristics.png"),
                  lambda: fig10(o, folder / "fig10_criteria.png"),
                  lambda: fig11(o, folder / "fig11_poly_optimal.png"),
                  lambda: fig12(o, folder / "fig12_contours.png"),
-                 lambda: fig13_14(o, folder / "fig13_spectra.png", folder / "fig14_time_series.png")])
+                 lambda: fig13_14(o, folder / "fig13_spectra.png", folder / "fig14_time_series.png"),
+                 *([lambda: lq_limit(o, folder / "lq_limit.png")] if o.limits else [])])

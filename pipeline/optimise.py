@@ -23,6 +23,7 @@ import pandas as pd
 import seat
 from identification.common import Timer
 from optimisation import characteristics, pareto, surface
+from optimisation import lq_limit as lq
 from optimisation import objective as obj
 from optimisation import table2 as t2
 from optimisation.criteria import evaluate_batch
@@ -70,6 +71,7 @@ class Optimisation:
     optimum: seat.SeatParameters
     seconds: dict[str, float]
     executor: str
+    limits: list[lq.Limit] = field(default_factory=list)  # the LQ limit on WNP and EM3 (issue 18)
 
 
 def _evaluate(x, base, acc, s: Settings, client) -> np.ndarray:
@@ -116,9 +118,13 @@ def run(base: seat.SeatParameters, s: Settings, client=None) -> Optimisation:
     with Timer() as t:
         table = t2.rows(t2.conventional_of(base), optimum, s.wnp)
     seconds["Table 2"] = t.seconds
+    with Timer() as t, phase("the LQ limit"):
+        limits = [lq.limit(t2.conventional_of(base), optimum, c, s.duration, s.fs, s.seed, s.load)
+                  for c in (s.wnp, excitation.CLASSES["EM3"]) if not c.slope]
+    seconds["LQ limit"] = t.seconds
     return Optimisation(s, base, designs, surfaces, scaling, poly, sim[:len(poly)], compromise, sim[len(poly)],
                         sim[-1], front, feasible, table, optimum, seconds,
-                        "serial" if client is None else f"dask ({_workers(client)} workers)")
+                        "serial" if client is None else f"dask ({_workers(client)} workers)", limits)
 
 
 INACTIVE_MARGIN = 0.01  # a travel limit this far above the surface's largest travel cannot bind
@@ -219,13 +225,14 @@ def report_md(o: Optimisation) -> str:
                      f"{r['paper_seat_conv']:.3f} / {r['paper_seat_mod']:.3f} | {r['paper_disp_conv_mm']:g} / "
                      f"{r['paper_disp_mod_mm']:g} | {r['paper_seat_gain_pct']:g}, {r['paper_disp_gain_pct']:g} | "
                      f"{r['paper_implied_seat_gain_pct']:.1f}, {r['paper_implied_disp_gain_pct']:.1f} |")
-    lines += ["", "The paper prints 9 % for EM3's SEAT gain; its own values 0.766 → 0.622 give 18.8 %.", "",
-              "## Figures", ""] + [f"![{n}](figures/{n}.png)" for n in FIGURES] + [""]
+    lines += ["", "The paper prints 9 % for EM3's SEAT gain; its own values 0.766 → 0.622 give 18.8 %.", ""]
+    lines += limit_md(o.limits)
+    lines += ["## Figures", ""] + [f"![{n}](figures/{n}.png)" for n in FIGURES] + [""]
     return "\n".join(lines)
 
 
 FIGURES = ("fig9_characteristics", "fig10_criteria", "fig11_poly_optimal", "fig12_contours", "fig13_spectra",
-           "fig14_time_series")
+           "fig14_time_series", "lq_limit")
 
 
 SCHEMA = "seat-rig/optimisation/1"  # the optimisation's summary.json (docs/summary.md)
@@ -239,7 +246,48 @@ CAPTIONS = {
     "fig12_contours": "Fig. 12: the objective's contours at the weight of maximum compromise, with the optimum",
     "fig13_spectra": "Fig. 13: conventional against optimised seat: acceleration PSDs and transmissibility (log-log)",
     "fig14_time_series": "Fig. 14: conventional against optimised seat: platform and seat acceleration in time",
+    "lq_limit": "SEAT against the peak-to-peak travel (eq. 23): the sweep's passive designs and their front, the "
+                "conventional seat and the optimum, and the LQ limit of eq. 1 with Wk (optimisation/lq_limit.py)",
 }
+
+
+def limit_rows(limits: list[lq.Limit]) -> list[dict]:
+    """For each input: the conventional seat's and the optimum's SEAT, the optimum's travel, the SEAT
+    the LQ limit reaches at that travel and the share of that possible gain the optimum takes."""
+    return [{"excitation": L.excitation, "seat_conventional": L.conventional.seat, "seat_optimum": L.optimum.seat,
+             "travel_optimum_mm": L.optimum.travel * 1e3, "seat_lq": L.lq_seat, "share": L.share} for L in limits]
+
+
+def front_rows(limits: list[lq.Limit]) -> list[dict]:
+    """lq_limit.csv: every point of each input's LQ front."""
+    return [{"excitation": L.excitation, "c2_over_c1": q.ratio, "rms_travel_mm": q.rms_travel * 1e3,
+             "a_w_covariance": q.a_w, "travel_mm": q.travel * 1e3, "seat": q.seat} for L in limits for q in L.front]
+
+
+def limit_md(limits: list[lq.Limit]) -> list[str]:
+    """The report's section on the LQ limit."""
+    if not limits:
+        return []
+    lines = ["## How far from possible: the LQ limit of eq. 1", "",
+             "The least SEAT any suspension force could give at the same travel: the seat linear about its ride "
+             "height with the whole suspension force free, the input as the output of its class's shaping "
+             "filter, and the full-state feedback that minimises eq. 1 with Wk on the acceleration "
+             f"(J = c1 E[ẍ_w²] + c2 E[z²] + {lq.UNWEIGHTED_SHARE:g} c1 E[ẍ²]), for c2/c1 from "
+             f"{lq.RATIOS[0]:g} to {lq.RATIOS[-1]:g} s⁻⁴; each point simulated on the sweep's own record for "
+             "its SEAT and eq. 23's travel (docs/optimisation.md, the LQ limit). The feedback knows every state, "
+             "the input's shaping filter's too: no passive or active seat does better, and one that senses "
+             "less may not come close.", "",
+             "| excitation | SEAT conventional | SEAT optimum | optimum's travel [mm] | SEAT of the limit there | "
+             "share of the possible gain the optimum takes | k/M, c/M conventional | k/M, c/M optimum |",
+             "|---|---|---|---|---|---|---|---|"]
+    for L in limits:
+        lines.append(f"| {L.excitation} | {L.conventional.seat:.3f} | {L.optimum.seat:.3f} | "
+                     f"{L.optimum.travel * 1e3:.1f} | {L.lq_seat:.3f} | {L.share:.1%} | "
+                     f"{L.conventional.linear[0]:.1f} s⁻², {L.conventional.linear[1]:.2f} s⁻¹ | "
+                     f"{L.optimum.linear[0]:.1f} s⁻², {L.optimum.linear[1]:.2f} s⁻¹ |")
+    lines += ["", "k/M and c/M: each seat's statistical linearisation at that input (the suspension force per "
+              "unit moving mass regressed on z and ż). The fronts: lq_limit.csv.", ""]
+    return lines
 
 
 def summary(o: Optimisation, made: provenance.Provenance) -> dict:
@@ -251,6 +299,7 @@ def summary(o: Optimisation, made: provenance.Provenance) -> dict:
             "optimum": [{"name": n, "value": f"{v * DISPLAY[n][1]:.4g}", "paper": f"{pv * DISPLAY[n][1]:.4g}",
                          "unit": DISPLAY[n][0], "si": v} for n, v, pv in zip(NAMES, x, PAPER_OPTIMUM, strict=True)],
             "table2": [{k: (None if v == "" else v) for k, v in r.items()} for r in o.table2],
+            "lq_limit": limit_rows(o.limits),
             "figures": [{"file": f"figures/{n}.png", "caption": CAPTIONS[n]} for n in FIGURES]}
 
 
@@ -283,6 +332,9 @@ def write(o: Optimisation, out: Path, figures: bool = True, inputs: tuple[Path, 
         poly = poly_optimal_rows(o)
         (tmp / "poly_optimal.csv").write_text(rows_csv(poly, list(poly[0])), encoding="utf-8")
         (tmp / "table2.csv").write_text(rows_csv(o.table2, t2.COLUMNS), encoding="utf-8")
+        fronts = front_rows(o.limits)
+        if fronts:
+            (tmp / "lq_limit.csv").write_text(rows_csv(fronts, list(fronts[0])), encoding="utf-8")
         (tmp / "optimum.toml").write_text(optimum_toml(o, made), encoding="utf-8")
         seat.load(tmp / "optimum.toml")
         (tmp / "report.md").write_text(report_md(o), encoding="utf-8")

@@ -160,7 +160,11 @@ def test_make_optimise_small_writes_every_output(tmp_path):
     prov = table["provenance"]
     assert prov["package"].startswith("seat-rig ") and prov["date"].endswith("Z") and "optimise" in prov["command"]
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["schema"] == "seat-rig/optimisation/1" and len(summary["figures"]) == 6
+    assert summary["schema"] == "seat-rig/optimisation/1" and len(summary["figures"]) == 7  # Figs. 9-14, LQ limit
+    limits = {r["excitation"]: r for r in summary["lq_limit"]}
+    assert set(limits) == {"WNP", "EM3"} and (out / "lq_limit.csv").stat().st_size > 0
+    for r in limits.values():  # the limit lies below the passive seats, and the optimum takes part of the way
+        assert r["seat_lq"] < r["seat_optimum"] < r["seat_conventional"] and 0 < r["share"] < 1, r
     assert [v["name"] for v in summary["optimum"]] == ["V_add", "C", "delta_d"]
     assert all((out / f["file"]).is_file() and (out / f["file"]).with_suffix(".svg").is_file()
                for f in summary["figures"])

@@ -561,10 +561,15 @@ def test_make_optimise_extends_the_campaigns_report_and_a_bad_optimisation_summa
         sh.copy(root / "val" / "figures" / "fig7_conventional_100kg.png", opt / "figures" / f"{name}.png")
     p = seat.modified().replace(V_add=1.5e-3, C=1.136e-8, delta_d=3.363)
     row = {"excitation": "EM3", "seat_conv": 0.799, "seat_mod": 0.619}
-    o = SimpleNamespace(optimum=p, compromise=SimpleNamespace(w=0.42), table2=[row])
+    from optimisation.lq_limit import Limit, Seat
+
+    conv, opt_seat = Seat(0.80, 0.069, 0.011, 0.90, (71.0, 9.8)), Seat(0.66, 0.060, 0.010, 0.72, (26.0, 10.9))
+    limit = Limit("EM3", conv, opt_seat, (), 0.073, (0.80 - 0.66) / (0.80 - 0.073))
+    o = SimpleNamespace(optimum=p, compromise=SimpleNamespace(w=0.42), table2=[row], limits=[limit])
     (opt / "summary.json").write_text(json.dumps(summary(o, provenance.collect([]))), encoding="utf-8")
     page = report.publish(root / "val", opt, tmp_path).read_text(encoding="utf-8")
     assert 'id="optimisation"' in page and page.count("<img ") == 4 + 6 + len(FIGURES)
+    assert 'id="lq-limit"' in page and "<td class=\"num\">19 %</td>" in page  # the share the optimum takes
     assert "<td class=\"num\">1.5</td>" in page and "<td class=\"num\">1.136</td>" in page  # V_add [L], C [L/(s bar)]
     assert S.read(tmp_path / "summary.json").optimisation["optimum"][0]["name"] == "V_add"
     (opt / "summary.json").write_text(json.dumps({"schema": "seat-rig/optimisation/1"}), encoding="utf-8")
