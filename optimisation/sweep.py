@@ -1,5 +1,7 @@
-"""Sweeps of designs, serial or on dask.distributed.
+"""Sweeps of designs: in this process on every core, or on dask.distributed.
 
+In this process the designs go through the batched compiled kernel (:func:`seat.simulate_batch`:
+numba's parallel loop over designs, one thread per core, the excitation shared, nothing pickled).
 On a cluster the excitation is scattered to every worker once, and the designs go out in
 batches that each run for at least :data:`MIN_TASK_S` (a design's simulation takes tens of
 milliseconds, so single-design tasks would spend more on the scheduler than on the seat). The
@@ -18,6 +20,7 @@ import pandas as pd
 import seat
 from optimisation.criteria import COLUMNS, evaluate_batch
 from optimisation.design import DISPLAY, NAMES
+from seat.parallel import workers
 from seat.progress import phase
 
 MIN_TASK_S = 0.1
@@ -36,8 +39,17 @@ def frame(designs: np.ndarray, values: np.ndarray) -> pd.DataFrame:
     return df
 
 
+def local(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: float,
+          threads: int | None = None) -> np.ndarray:
+    """Every design in this process, through the batched kernel on ``threads`` threads (default:
+    every core the process may use), the record shared (a progress step, :mod:`seat.progress`)."""
+    with phase("designs", total=len(designs)) as step:
+        return evaluate_batch(designs, base, acc, fs, load, threads or workers(), step.advance)
+
+
 def serial(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: float) -> np.ndarray:
-    return evaluate_batch(designs, base, acc, fs, load)
+    """:func:`local` on one thread."""
+    return local(designs, base, acc, fs, load, threads=1)
 
 
 def batch_size(n_designs: int, n_workers: int, seconds_per_design: float) -> int:
@@ -53,13 +65,16 @@ def on_cluster(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, 
     from distributed import as_completed
 
     t0 = time.perf_counter()
-    first = evaluate_batch(designs[:1], base, acc, fs, load)  # also the time of one design, for batching
+    first = evaluate_batch(designs[:1], base, acc, fs, load, threads=1)  # also the time of one design
     per_design = time.perf_counter() - t0
-    n_workers = max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
+    info = client.scheduler_info(n_workers=-1)["workers"]
+    n_workers = max(1, len(info))
+    threads = min((w.get("nthreads", 1) for w in info.values()), default=1)  # each worker's batch on its threads
     size = batch_size(len(designs) - 1, n_workers, per_design)
     acc_future = client.scatter(acc, broadcast=True, hash=False)  # a key of its own: no race with an earlier release
     chunks = [(k, designs[k:k + size]) for k in range(1, len(designs), size)]
-    futures = {client.submit(evaluate_batch, chunk, base, acc_future, fs, load, pure=False): k for k, chunk in chunks}
+    futures = {client.submit(evaluate_batch, chunk, base, acc_future, fs, load, threads, pure=False): k
+               for k, chunk in chunks}
     out = np.empty((len(designs), len(COLUMNS)))
     out[0] = first[0]
     with phase("designs", total=len(designs)) as step:
@@ -75,7 +90,7 @@ def on_cluster(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarray, 
 def warm(client, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: float) -> float:
     """Load the compiled simulator on every worker (one short design each); returns the seconds."""
     t0 = time.perf_counter()
-    client.run(evaluate_batch, np.array([[1e-3, 1e-8, 3.0]]), base, acc[: round(2 * fs)], fs, load)
+    client.run(evaluate_batch, np.array([[1e-3, 1e-8, 3.0]]), base, acc[: round(2 * fs)], fs, load, 1)
     return time.perf_counter() - t0
 
 
@@ -83,17 +98,17 @@ class DaskMissing(RuntimeError):
     """dask.distributed is not installed: a one-line error naming the extra and --serial."""
 
 
-def connect(scheduler: str | None = None, workers: int = 2):
-    """A dask client: on ``scheduler`` (or $DASK_SCHEDULER_ADDRESS) when given, else a LocalCluster
-    of ``workers`` single-threaded processes on this machine. Without the dask extra installed,
-    :class:`DaskMissing`."""
+def connect(scheduler: str | None = None, workers: int = 2, local: bool = False):
+    """A dask client: on ``scheduler`` (or $DASK_SCHEDULER_ADDRESS) when given and not ``local``,
+    else a LocalCluster of ``workers`` single-threaded processes on this machine. Without the dask
+    extra installed, :class:`DaskMissing`."""
     try:
         from distributed import Client, LocalCluster
     except ImportError:
         raise DaskMissing("the sweep's dask workers need the dask extra (pip install 'seat-rig[dask]'); "
-                          "or run it in this process with --serial") from None
+                          "or run it in this process (leave out --scheduler and --workers)") from None
 
-    address = scheduler or os.environ.get(SCHEDULER_ENV)
+    address = None if local else scheduler or os.environ.get(SCHEDULER_ENV)
     if address:
         return Client(address)
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)

@@ -16,7 +16,7 @@ from contextlib import nullcontext
 from pathlib import Path
 
 import seat
-from optimisation.sweep import DaskMissing
+from optimisation.sweep import SCHEDULER_ENV, DaskMissing
 from pipeline import __version__
 from recordings import RecordingError, excitation
 from recordings.folders import NEEDS, OutputError, claimed
@@ -404,7 +404,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     s = Settings(choices=replace(CURRENT, seeds=tuple(range(args.realisations)), duration=args.duration),
                  optimum=not args.no_optimum)
     with claimed(args.out, NEEDS["optimisation"]):
-        client = None if args.serial or args.no_optimum else connect(None, 2)
+        client = connect() if os.environ.get(SCHEDULER_ENV) and not (args.serial or args.no_optimum) else None
         try:
             st = run(s, client)
         finally:
@@ -438,9 +438,21 @@ def _identified_seat() -> Path | str:
     return "appendix-a"
 
 
+def _sweep_client(args: argparse.Namespace):
+    """The dask client optimise's sweep runs on: --scheduler's (or $DASK_SCHEDULER_ADDRESS's
+    unless --threads or --serial keep it here), a LocalCluster of --workers; else None (the
+    batched kernel in this process)."""
+    from optimisation.sweep import connect
+
+    if args.workers is not None:
+        return connect(None, args.workers, local=True)
+    if args.scheduler or (os.environ.get(SCHEDULER_ENV) and not args.serial and args.threads is None):
+        return connect(args.scheduler)
+    return None
+
+
 def _cmd_optimise(args: argparse.Namespace) -> int:
     from optimisation.objective import Constraints
-    from optimisation.sweep import connect
     from pipeline.optimise import Settings, run, write
     from pipeline.summary import SummaryError
 
@@ -462,9 +474,9 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     settings = Settings(grid=args.grid, duration=args.duration, load=args.load, seed=args.seed, constraints=cons,
                         wnp=excitation.wnp(args.wnp), wnp_name=args.wnp)
     with claimed(args.out, NEEDS["optimisation"]):
-        client = None if args.serial else connect(args.scheduler, args.workers)
+        client = _sweep_client(args)
         try:
-            o = run(base, settings, client)
+            o = run(base, settings, client, threads=1 if args.serial else args.threads)
         except ValueError as exc:
             print(f"error: optimise: {exc}", file=sys.stderr)
             return 2
@@ -682,7 +694,8 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
                      help="input realisations averaged per figure")
     pap.add_argument("--duration", type=float, default=180.0, metavar="SECONDS", help="length of each simulated run")
     pap.add_argument("--no-optimum", action="store_true", help="leave out the optimisation on the reconstructed WNP")
-    pap.add_argument("--serial", action="store_true", help="no dask for the optimisation's sweeps")
+    pap.add_argument("--serial", action="store_true", help="the optimisation's sweeps on one thread (default: every "
+                     f"core, or the dask cluster at ${SCHEDULER_ENV} when set)")
     pap.add_argument("--out", type=Path, default=Path("out/paper"), metavar="DIR", help="folder of the study")
     pap.set_defaults(func=_cmd_paper)
 
@@ -705,10 +718,16 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
     opt.add_argument("--wnp", choices=excitation.WNP_VARIANTS, default="paper-fit",
                      help="WNP's spectrum: the one reconstructed from the paper's Table 1 (docs/paper.md) or "
                      "flat acceleration calibrated to 71 mm")
-    opt.add_argument("--scheduler", default=None, metavar="ADDRESS", help="dask scheduler address (default: "
-                     "$DASK_SCHEDULER_ADDRESS, else a LocalCluster)")
-    opt.add_argument("--workers", type=_one_or_more, default=2, metavar="N", help="LocalCluster workers")
-    opt.add_argument("--serial", action="store_true", help="no dask: evaluate the designs in this process")
+    where = opt.add_mutually_exclusive_group()
+    where.add_argument("--threads", type=_one_or_more, default=None, metavar="N",
+                       help="threads of the batched kernel in this process (default: every core it may use)")
+    where.add_argument("--serial", action="store_true", help="one thread in this process (--threads 1)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="sweep on this dask cluster, each worker running the batched kernel on its batch "
+                       f"(default: ${SCHEDULER_ENV} when set, else this process)")
+    where.add_argument("--workers", type=_one_or_more, default=None, metavar="N",
+                       help="sweep on a dask LocalCluster of N single-threaded worker processes here (the "
+                       "cluster path, tried on this machine)")
     opt.add_argument("--out", type=Path, default=Path("out/optimisation"), metavar="DIR", help="folder of the study")
     opt.add_argument("--no-figures", action="store_true", help="write the tables and report without figures")
     opt.set_defaults(func=_cmd_optimise)

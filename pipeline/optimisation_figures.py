@@ -194,31 +194,40 @@ def fig13_14(o, path13: Path, path14: Path) -> None:
 
 
 def lq_limit(o, path: Path) -> None:
-    """SEAT against eq. 23's travel on each input of ``o.limits``: on the sweep's (WNP) its designs
-    and their non-dominated set in these axes; the conventional seat, the optimum and the LQ front."""
+    """Each input of ``o.limits`` in a column: above, the Wk-weighted r.m.s. acceleration against
+    the r.m.s. travel (eq. 1's two terms); below, SEAT against eq. 23's peak-to-peak travel. On
+    the sweep's input (WNP) its passive designs and their non-dominated set in those axes; on every
+    input the conventional seat, the optimum and the LQ front."""
     plt = _plt()
-    fig, axes = plt.subplots(1, max(1, len(o.limits)), figsize=(6.5 * max(1, len(o.limits)), 4.8), squeeze=False)
-    for ax, L in zip(axes[0], o.limits, strict=False):
-        if L.excitation == o.settings.wnp.name:
-            d = o.designs
-            ax.plot(d["travel"] * 1e3, d["seat"], ".", color="0.75", ms=3, label="passive designs of the sweep")
-            best = d.iloc[pareto.non_dominated(d[["travel", "seat"]].to_numpy())].sort_values("travel")
-            ax.plot(best["travel"] * 1e3, best["seat"], "k-", lw=1, label="their front (SEAT, travel)")
-        q = sorted(L.front, key=lambda p: p.travel)
-        ax.plot([p.travel * 1e3 for p in q], [p.seat for p in q], "C0-o", ms=3, lw=1.2,
-                label="LQ limit of eq. 1 with Wk (simulated on the record)")
-        ax.plot(L.conventional.travel * 1e3, L.conventional.seat, "ks", label="conventional seat")
-        ax.plot(L.optimum.travel * 1e3, L.optimum.seat, "r*", ms=12, label="optimum")
+    n = max(1, len(o.limits))
+    fig, axes = plt.subplots(2, n, figsize=(6.5 * n, 9.0), squeeze=False)
+    for col, L in enumerate(o.limits):
+        top, bottom = axes[0, col], axes[1, col]
+        q = sorted(L.front, key=lambda p: p.rms_travel)
+        panels = ((top, "rms_travel", "a_w", [p.rms_travel for p in q], [p.a_w for p in q], "covariance"),
+                  (bottom, "travel", "seat", [p.travel for p in q], [p.seat for p in q], "simulated on the record"))
+        for ax, x_name, y_name, x_lq, y_lq, how in panels:
+            if L.excitation == o.settings.wnp.name:
+                d = o.designs
+                ax.plot(d[x_name] * 1e3, d[y_name], ".", color="0.75", ms=3, label="passive designs of the sweep")
+                best = d.iloc[pareto.non_dominated(d[[x_name, y_name]].to_numpy())].sort_values(x_name)
+                ax.plot(best[x_name] * 1e3, best[y_name], "k-", lw=1, label="their front")
+            ax.plot(np.array(x_lq) * 1e3, y_lq, "C0-o", ms=3, lw=1.2, label=f"LQ limit of eq. 1 with Wk ({how})")
+            ax.plot(getattr(L.conventional, x_name) * 1e3, getattr(L.conventional, y_name), "ks",
+                    label="conventional seat")
+            ax.plot(getattr(L.optimum, x_name) * 1e3, getattr(L.optimum, y_name), "r*", ms=12, label="optimum")
+            right = 1.25 * max(getattr(L.conventional, x_name), getattr(L.optimum, x_name)) * 1e3
+            ax.set_xlim(0, right)
+            ax.set_ylim(bottom=0)  # the top from the data
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7, loc="best")
+        top.set(xlabel="r.m.s. travel [mm]", ylabel="Wk-weighted r.m.s. acceleration [m/s²]", title=L.excitation)
+        bottom.set(xlabel="peak-to-peak travel [mm] (eq. 23)", ylabel="SEAT (Wk)")
         if np.isfinite(L.lq_seat):
-            ax.plot([L.optimum.travel * 1e3] * 2, [L.lq_seat, L.optimum.seat], "r:", lw=1)
-            ax.annotate(f"limit {L.lq_seat:.3f}; the optimum takes {L.share:.0%} of the gain",
-                        (L.optimum.travel * 1e3, L.lq_seat), textcoords="offset points", xytext=(-6, 4), ha="right",
-                        fontsize=8)
-        top = 1.25 * max(L.conventional.travel, L.optimum.travel) * 1e3
-        ax.set(xlabel="peak-to-peak travel [mm] (eq. 23)", ylabel="SEAT (Wk)", title=L.excitation,
-               xlim=(0, top), ylim=(0, 1.1 * max(1.0, L.conventional.seat)))
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+            bottom.plot([L.optimum.travel * 1e3] * 2, [L.lq_seat, L.optimum.seat], "r:", lw=1)
+            bottom.annotate(f"limit {L.lq_seat:.3f}; the optimum takes {L.share:.0%} of the gain",
+                            (L.optimum.travel * 1e3, L.lq_seat), textcoords="offset points", xytext=(-6, 4),
+                            ha="right", fontsize=8)
     _save(fig, path)
 
 

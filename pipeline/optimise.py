@@ -28,12 +28,13 @@ from optimisation import objective as obj
 from optimisation import table2 as t2
 from optimisation.criteria import evaluate_batch
 from optimisation.design import NAMES, PAPER_OPTIMUM, PAPER_WEIGHT, apply, describe, grid, to_unit
-from optimisation.sweep import frame, on_cluster, serial
+from optimisation.sweep import frame, local, on_cluster
 from pipeline import provenance
 from pipeline.rounding import significant
 from recordings import excitation
 from recordings.excitation import InputClass
 from recordings.folders import staged
+from seat.parallel import workers
 from seat.progress import phase
 from validation.table1 import rows_csv
 
@@ -61,7 +62,7 @@ class Optimisation:
     surfaces: dict[str, surface.Surface]
     scaling: obj.Scaling
     poly_optimal: list[obj.Optimum]
-    poly_simulated: np.ndarray  # (len(WEIGHTS), 4) the poly-optimal designs on the simulator
+    poly_simulated: np.ndarray  # (len(WEIGHTS), len(COLUMNS)) the poly-optimal designs on the simulator
     compromise: obj.Optimum
     compromise_simulated: np.ndarray
     paper_simulated: np.ndarray  # the paper's optimum on the simulator
@@ -74,20 +75,22 @@ class Optimisation:
     limits: list[lq.Limit] = field(default_factory=list)  # the LQ limit on WNP and EM3 (issue 18)
 
 
-def _evaluate(x, base, acc, s: Settings, client) -> np.ndarray:
+def _evaluate(x, base, acc, s: Settings, client, threads: int) -> np.ndarray:
     if client is None:
-        with phase(f"{len(x)} designs in this process"):
-            return serial(x, base, acc, s.fs, s.load)
+        return local(x, base, acc, s.fs, s.load, threads)
     return on_cluster(x, base, acc, s.fs, s.load, client)
 
 
-def run(base: seat.SeatParameters, s: Settings, client=None) -> Optimisation:
-    """The whole procedure for the modified seat ``base`` (its V_add, C and δ_d are the variables)."""
+def run(base: seat.SeatParameters, s: Settings, client=None, threads: int | None = None) -> Optimisation:
+    """The whole procedure for the modified seat ``base`` (its V_add, C and δ_d are the variables):
+    the sweep on the dask ``client``'s workers, or without one in this process on ``threads``
+    threads (default: every core)."""
     seconds = {}
+    threads = threads or workers()
     acc = excitation.synthesise(s.wnp, s.duration, s.fs, s.seed)
     x = grid(s.grid)
     with Timer() as t:
-        values = _evaluate(x, base, acc, s, client)
+        values = _evaluate(x, base, acc, s, client, threads)
     seconds["sweep"] = t.seconds
     designs = frame(x, values)
     with Timer() as t:
@@ -100,7 +103,7 @@ def run(base: seat.SeatParameters, s: Settings, client=None) -> Optimisation:
     seconds["surfaces and objective"] = t.seconds
     with Timer() as t:
         checked = np.vstack([[o.x for o in poly], compromise.x, PAPER_OPTIMUM])
-        sim = evaluate_batch(checked, base, acc, s.fs, s.load)
+        sim = evaluate_batch(checked, base, acc, s.fs, s.load, threads)
     seconds["poly-optimal points simulated"] = t.seconds
     feasible = np.ones(len(designs), bool)
     if s.constraints.travel_limit is not None:
@@ -124,7 +127,8 @@ def run(base: seat.SeatParameters, s: Settings, client=None) -> Optimisation:
     seconds["LQ limit"] = t.seconds
     return Optimisation(s, base, designs, surfaces, scaling, poly, sim[:len(poly)], compromise, sim[len(poly)],
                         sim[-1], front, feasible, table, optimum, seconds,
-                        "serial" if client is None else f"dask ({_workers(client)} workers)", limits)
+                        (f"this process ({threads} thread{'s' if threads > 1 else ''})" if client is None
+                         else f"dask ({_workers(client)} workers)"), limits)
 
 
 INACTIVE_MARGIN = 0.01  # a travel limit this far above the surface's largest travel cannot bind
@@ -246,8 +250,9 @@ CAPTIONS = {
     "fig12_contours": "Fig. 12: the objective's contours at the weight of maximum compromise, with the optimum",
     "fig13_spectra": "Fig. 13: conventional against optimised seat: acceleration PSDs and transmissibility (log-log)",
     "fig14_time_series": "Fig. 14: conventional against optimised seat: platform and seat acceleration in time",
-    "lq_limit": "SEAT against the peak-to-peak travel (eq. 23): the sweep's passive designs and their front, the "
-                "conventional seat and the optimum, and the LQ limit of eq. 1 with Wk (optimisation/lq_limit.py)",
+    "lq_limit": "The LQ limit of eq. 1 with Wk beside the passive seats: Wk-weighted r.m.s. acceleration against "
+                "r.m.s. travel (above) and SEAT against the peak-to-peak travel of eq. 23 (below); the sweep's "
+                "passive designs and their front, the conventional seat and the optimum (optimisation/lq_limit.py)",
 }
 
 

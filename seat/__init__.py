@@ -16,7 +16,7 @@ from seat.parameters import (
     named_seats,
     save,
 )
-from seat.simulate import InputError, simulate, simulate_prescribed
+from seat.simulate import InputError, simulate, simulate_batch, simulate_prescribed
 
 __all__ = [
     "InitialState",
@@ -33,6 +33,7 @@ __all__ = [
     "named_seats",
     "save",
     "simulate",
+    "simulate_batch",
     "simulate_prescribed",
     "static_pressure",
 ]

@@ -19,7 +19,13 @@ _SOURCES = ("forces.py", "kernel.py", "layout.py")
 
 
 def configure() -> None:
-    """Point numba's cache at ``seat/__pycache__/numba-<hash>`` unless the user chose a folder."""
+    """Point numba's cache at ``seat/__pycache__/numba-<hash>`` unless the user chose a folder, and
+    choose the threading layer of the batched kernel (:func:`seat.kernel.run_shaker_batch`):
+    numba's own workqueue unless NUMBA_THREADING_LAYER says otherwise. It is always there and
+    survives a fork (the figures are drawn in forked processes; GNU OpenMP does not), and it runs
+    one parallel kernel at a time, which :func:`seat.simulate.simulate_batch` guarantees."""
+    if not os.environ.get("NUMBA_THREADING_LAYER"):
+        numba.config.THREADING_LAYER = "workqueue"
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
     from seat import layout  # the parameter vector follows SeatParameters' fields: part of the key

@@ -20,7 +20,7 @@ arithmetic and the parameter vector's layout are generated (:mod:`seat.layout`).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numba.np.unsafe.ndarray import to_fixed_tuple
 
 from seat.forces import (
@@ -57,7 +57,8 @@ _INLINE = _JIT | {"inline": "always"}  # helpers: no call (and no array refcount
  O_T_AS, O_T_ADD) = (O_INDEX[name] for name in (
     "z", "z_dot", "x_ddot", "F_as", "F_d", "F_ff", "F_b", "p_as", "p_add", "m_as", "m_add", "mdot",
     "T_as", "T_add"))
-V_STATE, M_AS_STATE = S_INDEX["v"], S_INDEX["m_as"]  # the rates' entries that are z̈ and ṁ
+V_STATE, M_AS_STATE = S_INDEX["v"], S_INDEX["m_as"]  # the rates' entries that are z̈ and ṁ (and v's in y)
+Z_STATE = S_INDEX["z"]
 
 # the state arithmetic on STATE tuples (_axpy, _sum, _ssprk3, _with_motion), generated for its length
 _helpers: dict[str, object] = {}
@@ -139,6 +140,23 @@ def _write_outputs(out, k, y, x_ddot, mdot, P):
         out[k, O_T_ADD] = np.nan
 
 
+@njit(**_INLINE)
+def _shaker_interval(y, k1, a0, a1, n_sub, h, P):
+    """The state one input sample later: ``n_sub`` SSP-RK3 steps of h from y, whose rates k1 at
+    a0 are known, the platform acceleration linear from a0 to a1 across the interval."""
+    da = (a1 - a0) / n_sub
+    for j in range(n_sub):
+        a_start = a0 + j * da
+        a_mid = a_start + 0.5 * da
+        a_end = a_start + da
+        if j > 0:
+            k1 = _shaker_rates(y, a_start, P)
+        k2 = _shaker_rates(_axpy(y, h, k1), a_end, P)
+        k3 = _shaker_rates(_axpy(y, 0.25 * h, _sum(k1, k2)), a_mid, P)
+        y = _ssprk3(y, h, k1, k2, k3)
+    return y
+
+
 @njit(**_JIT)
 def run_shaker(params, a_s, fs, n_sub, y0, out):
     """Integrate the seat on the shaker driven by the platform acceleration ``a_s`` [m/s²] at fs.
@@ -158,16 +176,64 @@ def run_shaker(params, a_s, fs, n_sub, y0, out):
         _write_outputs(out, k, y, k1[V_STATE] + a0, k1[M_AS_STATE], P)
         if k == n - 1:
             break
-        da = (a_s[k + 1] - a0) / n_sub
-        for j in range(n_sub):
-            a_start = a0 + j * da
-            a_mid = a_start + 0.5 * da
-            a_end = a_start + da
-            if j > 0:
-                k1 = _shaker_rates(y, a_start, P)
-            k2 = _shaker_rates(_axpy(y, h, k1), a_end, P)
-            k3 = _shaker_rates(_axpy(y, 0.25 * h, _sum(k1, k2)), a_mid, P)
-            y = _ssprk3(y, h, k1, k2, k3)
+        y = _shaker_interval(y, k1, a0, a_s[k + 1], n_sub, h, P)
+
+
+# what a batched run keeps of each seat's run, by column: the running sums of x_ddot [m/s²], of
+# its square, and of the square of x_ddot through the weighting filter; of z [m] and its square;
+# z's least and greatest value, and max |ż| [m/s]
+STATISTICS = ("x_ddot_sum", "x_ddot_sq", "x_w_sq", "z_sum", "z_sq", "z_min", "z_max", "v_max")
+N_STATISTICS = len(STATISTICS)
+
+
+@njit(**_INLINE)
+def _shaker_statistics(params, a_s, fs, n_sub, y0, sos, stats):
+    """:func:`run_shaker`'s integration, keeping :data:`STATISTICS` in ``stats`` instead of rows.
+    ``sos`` (sections × 6, a0 = 1) is the weighting as a digital filter, run in transposed direct
+    form II from rest on x_ddot as :func:`scipy.signal.sosfilt` runs it."""
+    n = a_s.shape[0]
+    P = to_fixed_tuple(params, N_PARAMS)
+    h = 1.0 / (fs * n_sub)
+    y = to_fixed_tuple(y0, N_STATE)
+    n_sos = sos.shape[0]
+    w = np.zeros((n_sos, 2))
+    x_sum = x_sq = xw_sq = z_sum = z_sq = v_max = 0.0
+    z_min = np.inf
+    z_max = -np.inf
+    for k in range(n):
+        a0 = a_s[k]
+        k1 = _shaker_rates(y, a0, P)
+        x = k1[V_STATE] + a0  # x_ddot = z_ddot + a_s
+        z = y[Z_STATE]
+        x_sum += x
+        x_sq += x * x
+        z_sum += z
+        z_sq += z * z
+        z_min = min(z_min, z)
+        z_max = max(z_max, z)
+        v_max = max(v_max, abs(y[V_STATE]))
+        u = x
+        for j in range(n_sos):
+            out = sos[j, 0] * u + w[j, 0]
+            w[j, 0] = sos[j, 1] * u - sos[j, 4] * out + w[j, 1]
+            w[j, 1] = sos[j, 2] * u - sos[j, 5] * out
+            u = out
+        xw_sq += u * u
+        if k == n - 1:
+            break
+        y = _shaker_interval(y, k1, a0, a_s[k + 1], n_sub, h, P)
+    stats[0], stats[1], stats[2], stats[3] = x_sum, x_sq, xw_sq, z_sum
+    stats[4], stats[5], stats[6], stats[7] = z_sq, z_min, z_max, v_max
+
+
+@njit(**(_JIT | {"parallel": True}))
+def run_shaker_batch(params, a_s, fs, n_sub, y0, sos, stats):
+    """Many seats on one platform record: row i of ``params`` (k × N_PARAMS), ``n_sub`` (k,) and
+    ``y0`` (k × N_STATE) is one seat, whose :data:`STATISTICS` fill row i of ``stats`` (k ×
+    N_STATISTICS); the rows run in parallel on numba's threads (``prange``), the record shared.
+    A row's arithmetic does not depend on the others or on the threads."""
+    for i in prange(params.shape[0]):
+        _shaker_statistics(params[i], a_s, fs, n_sub[i], y0[i], sos, stats[i])
 
 
 @njit(**_INLINE)

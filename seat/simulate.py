@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Iterable
+import threading
+from collections.abc import Iterable, Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -216,3 +217,63 @@ def simulate_prescribed(p: SeatParameters, z: object, fs: float, load_mass: floa
     df["F_total"] = df["F_as"] + df["F_d"] + df["F_ff"] + df["F_b"] - p.d_p * df["z_dot"]  # the pivots' (eq. 2 ext.)
     df.attrs["units"]["F_total"] = UNITS["F_total"]
     return df
+
+
+_BATCH = threading.Lock()  # one batched kernel at a time in this process (numba's workqueue layer)
+
+
+STATISTICS = kernel.STATISTICS  # the columns of simulate_batch's result
+MAX_BATCH_SUBSTEPS = 10_000  # a friction rate that needs more steps per sample than this is a diverged run
+NO_WEIGHTING = np.array([[1.0, 0.0, 0.0, 1.0, 0.0, 0.0]])  # a filter section that passes x_ddot unchanged
+
+
+def simulate_batch(seats: Sequence[SeatParameters], platform_acc: object, fs: float,
+                   load_mass: float | None = None, *, weighting: np.ndarray = NO_WEIGHTING,
+                   threads: int | None = None) -> np.ndarray:
+    """Many seats on one platform record [m/s²] at ``fs`` [Hz], each reduced to the running
+    statistics of :data:`STATISTICS` (len(seats) × 8; SI units) as it runs: no time series is kept.
+
+    ``weighting`` (sections × 6, scipy's ``sos`` layout) is the digital filter whose output's
+    squares make ``x_w_sq`` (e.g. Wk, :meth:`validation.weighting.Weighting.digital`). Each seat
+    starts as :func:`simulate` starts it (at rest, levelled for ``load_mass``, default its own
+    ``m``) with the same integrator steps, the friction's finer ones too; the seats run in parallel
+    on ``threads`` of numba's threads (default: all it has). A row does not depend on the batch it
+    is in or on the threads (bit for bit), and agrees with :func:`simulate` to rounding
+    (tests/test_simulator.py).
+    """
+    import numba
+
+    a_s = _signal(platform_acc, "platform_acc")
+    n_sub0 = _check_rate(fs, None)
+    sos = np.ascontiguousarray(weighting, dtype=float)
+    if sos.ndim != 2 or sos.shape[1] != 6 or not np.all(sos[:, 3] == 1.0):
+        raise InputError(f"weighting: need sections × 6 with a0 = 1 (scipy's sos), got shape {sos.shape}")
+    masses = [_load(p, load_mass) for p in seats]
+    P = np.array([parameter_vector(p, m) for p, m in zip(seats, masses, strict=True)]).reshape(len(seats), -1)
+    y0 = np.array([_state_vector(initial_state(p, m)) for p, m in zip(seats, masses, strict=True)])
+    stats = np.empty((len(seats), len(STATISTICS)))
+    n_sub = np.full(len(seats), n_sub0, dtype=np.int64)
+    most = numba.config.NUMBA_NUM_THREADS
+    use = most if threads is None else max(1, min(int(threads), most))
+    v_max = STATISTICS.index("v_max")
+    with _BATCH:
+        before = numba.get_num_threads()
+        numba.set_num_threads(use)
+        try:
+            kernel.run_shaker_batch(P, a_s, float(fs), n_sub, y0, sos, stats)
+            fast = (P[:, kernel.BETA] + P[:, kernel.GAMMA]) * stats[:, v_max] / (fs * MAX_FRICTION_RATE_STEP)
+            gone = ~np.isfinite(stats).all(axis=1) | (fast > MAX_BATCH_SUBSTEPS)  # diverged: not run again
+            finer = np.array([n_sub0 if gone[i] else _substeps_for_friction(P[i], float(stats[i, v_max]), fs, n_sub0)
+                              for i in range(len(seats))], np.int64)
+            again = np.flatnonzero(finer > n_sub)
+            if again.size:
+                redone = np.empty((again.size, len(STATISTICS)))
+                kernel.run_shaker_batch(P[again], a_s, float(fs), finer[again], y0[again], sos, redone)
+                stats[again] = redone
+        finally:
+            numba.set_num_threads(before)
+    left = np.flatnonzero(gone | ~np.isfinite(stats).all(axis=1))
+    if left.size:
+        raise InputError(f"platform_acc: the simulation of seat {int(left[0])} ({seats[int(left[0])].name!r}) left "
+                         "the model's range (state not finite); check the input's level and the parameters")
+    return stats

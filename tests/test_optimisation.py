@@ -1,4 +1,4 @@
-"""The optimisation: sweeps on dask equal the serial result; the surfaces, the scaling, the
+"""The optimisation: sweeps in this process and on dask equal the serial result; the surfaces, the scaling, the
 objective and the Pareto filter against cases solved by hand; Table 2's arithmetic; the CLI."""
 
 from __future__ import annotations
@@ -37,6 +37,40 @@ def test_a_sweep_on_a_two_worker_local_cluster_equals_the_serial_one():
         client.close()
     np.testing.assert_array_equal(got, expected)
     assert np.all(np.diff(expected[:, 1]) != 0)  # the designs do differ, so the comparison means something
+
+
+def test_the_sweeps_criteria_agree_with_the_simulator_and_the_exact_weighting():
+    # the batched path against seat.simulate and validation.metrics on the same designs: rounding
+    # (1e-9) for the r.m.s. acceleration and the travels; a_w and SEAT through the digital Wk within
+    # 0.3 % of the exact analogue weighting's (its warp bound at 20 Hz, test_validation_metrics)
+    from optimisation.criteria import COLUMNS, evaluate_batch
+    from optimisation.design import apply
+    from validation.metrics import peak_to_peak, rms
+    from validation.weighting import weight
+
+    acc = excitation.synthesise("EM3", 30.0, 1000.0, 7)
+    base = seat.named("appendix-a")
+    designs = grid(3)[[0, 13, 26]]
+    got = evaluate_batch(designs, base, acc, 1000.0, 100.0)
+    for x, row in zip(designs, got, strict=True):
+        out = seat.simulate(apply(base, x), acc, 1000.0, 100.0)
+        a, z = out["x_ddot"].to_numpy(), out["z"].to_numpy()
+        a_w = rms(weight(a, 1000.0))
+        expected = {"rms_acc": rms(a - a.mean()), "travel": peak_to_peak(z), "rms_travel": rms(z - z.mean()),
+                    "a_w": a_w, "seat": a_w / rms(weight(acc, 1000.0))}
+        for name, value in expected.items():
+            limit = 3e-3 if name in ("a_w", "seat") else 1e-9
+            assert row[COLUMNS.index(name)] == pytest.approx(value, rel=limit), name
+
+
+def test_the_local_sweep_does_not_depend_on_its_threads_or_its_batches():
+    acc = excitation.synthesise("WNP", 20.0, 1000.0, 4)
+    designs = grid(4)[::3]  # 22 designs
+    both = sweep.local(designs, seat.modified(), acc, 1000.0, 100.0, threads=2)
+    np.testing.assert_array_equal(sweep.serial(designs, seat.modified(), acc, 1000.0, 100.0), both)
+    np.testing.assert_array_equal(sweep.local(designs[::-1], seat.modified(), acc, 1000.0, 100.0), both[::-1])
+    np.testing.assert_array_equal(sweep.local(designs[5:6], seat.modified(), acc, 1000.0, 100.0), both[5:6])
+    assert len(np.unique(both[:, 1])) == len(designs)  # the designs differ, so equality means something
 
 
 def test_batches_run_at_least_a_tenth_of_a_second():

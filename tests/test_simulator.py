@@ -190,6 +190,39 @@ def test_fast_motion_refines_the_step():
     assert np.max(np.abs(auto["z"] - fine["z"])) < 1e-5
 
 
+def test_a_batch_agrees_with_one_seat_at_a_time_and_does_not_depend_on_its_threads():
+    # the batched kernel (many seats, one record, numba's parallel loop) against simulate() seat by
+    # seat: the same integration, so agreement to rounding (1e-9 relative, far above the 1e-14
+    # that a different fusion of multiply-adds leaves), the friction's finer steps included
+    from seat.simulate import STATISTICS
+
+    a = band_limited(10.0, FS, 1.0, 3.0, 6.0, seed=2)  # fast enough to need finer steps (above)
+    seats = [CONV, seat.modified(), CONV.replace(d1=0.6 * CONV.d1), seat.modified().replace(C=0.2 * seat.modified().C)]
+    stats = seat.simulate_batch(seats, a, FS, 100.0, threads=2)
+    needed_finer = 0
+    for p, row in zip(seats, stats, strict=True):
+        out = seat.simulate(p, a, FS, 100.0)
+        z, x = out["z"].to_numpy(), out["x_ddot"].to_numpy()
+        needed_finer += out.attrs["substeps"] > 1
+        expected = {"x_ddot_sum": x.sum(), "x_ddot_sq": (x * x).sum(), "x_w_sq": (x * x).sum(),  # no weighting
+                    "z_sum": z.sum(), "z_sq": (z * z).sum(), "z_min": z.min(), "z_max": z.max(),
+                    "v_max": np.abs(out["z_dot"]).max()}
+        scale = {"x_ddot_sum": np.abs(x).sum(), "z_sum": np.abs(z).sum()}  # sums of either sign: their size
+        for k, name in enumerate(STATISTICS):
+            assert abs(row[k] - expected[name]) <= 1e-9 * scale.get(name, abs(expected[name])), (p.name, name)
+    assert needed_finer >= 1  # the re-run with finer steps is exercised
+    np.testing.assert_array_equal(seat.simulate_batch(seats[::-1], a, FS, 100.0, threads=1), stats[::-1])
+    np.testing.assert_array_equal(seat.simulate_batch(seats[1:2], a, FS, 100.0, threads=1), stats[1:2])
+
+
+def test_a_batch_names_the_seat_that_left_the_models_range():
+    a = np.r_[np.zeros(10), np.full(100, 1e6)]  # 10⁵ g: no seat stays in range
+    with pytest.raises(seat.InputError, match="left the model's range"):
+        seat.simulate(CONV, a, FS, 100.0)
+    with pytest.raises(seat.InputError, match=r"^platform_acc: the simulation of seat 0 \('first'\) left the model's"):
+        seat.simulate_batch([CONV.replace(name="first"), CONV.replace(name="second")], a, FS, 100.0)
+
+
 def test_prescribed_motion_reproduces_the_shaker_forces():
     """Feeding the shaker's own z(t) back as a prescribed motion gives the same forces and gas."""
     a = em3_like(20.0, FS, seed=8)

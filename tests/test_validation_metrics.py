@@ -29,6 +29,25 @@ def test_wk_is_a_complex_response_that_vanishes_at_dc_and_rolls_off():
     assert abs(h[2]) < 0.01 * abs(h[1])
 
 
+def test_wk_as_a_digital_filter_keeps_the_analogue_response():
+    # bilinear, each stage prewarped at its corner: the frequency axis is warped by at most
+    # (πf/fs)²/3, and Wk's magnitude changes at most twice as fast as f (40 dB/decade), so the
+    # limits are 2(πf/fs)²/3 at the band's top: 0.27 % to 20 Hz, 1.7 % to 50 Hz at 1000 Hz
+    from scipy import signal
+
+    from validation.weighting import WK
+
+    fs = 1000.0
+    for top, limit in ((20.0, 2 * (np.pi * 20 / fs) ** 2 / 3), (50.0, 2 * (np.pi * 50 / fs) ** 2 / 3)):
+        f = np.geomspace(0.5, top, 200)
+        _, h = signal.sosfreqz(WK.digital(fs), worN=f, fs=fs)
+        assert np.max(np.abs(np.abs(h) / np.abs(validation.wk(f)) - 1)) <= limit, top
+    for (num, den), row, f_c in zip(WK.sections(), WK.digital(fs), (WK.f1, WK.f2, WK.f4, WK.f6), strict=True):
+        _, h = signal.sosfreqz(row[None], worN=[f_c], fs=fs)  # each stage at its prewarped corner: exact
+        assert abs(h[0]) == pytest.approx(abs(np.polyval(num, 2j * np.pi * f_c) / np.polyval(den, 2j * np.pi * f_c)),
+                                          rel=1e-9)
+
+
 def sine(f: float, amplitude: float, seconds: float = 100.0) -> np.ndarray:
     t = np.arange(round(seconds * FS)) / FS
     return amplitude * np.sin(2 * np.pi * f * t)

@@ -46,6 +46,22 @@ class Weighting:
                          / (1 + s / (self.Q6 * w["f6"]) + (s / w["f6"]) ** 2) * (w["f5"] / w["f6"]) ** 2)
         return np.where(f == 0, 0.0, h)
 
+    def digital(self, fs: float) -> np.ndarray:
+        """The weighting as a digital filter at ``fs`` [Hz], scipy's ``sos`` layout (sections × 6):
+        each stage of :meth:`sections` by the bilinear transform, prewarped at its own corner
+        (f1, f2, f4, f6), so that each corner stays where it is; the rest of the frequency axis is
+        warped by at most (πf/fs)²/3 in relative terms (tests/test_weighting.py)."""
+        from scipy import signal
+
+        corners = (self.f1, self.f2, self.f4, self.f6)
+        rows = []
+        for (num, den), f_c in zip(self.sections(), corners, strict=False):
+            x = np.pi * f_c / fs
+            b, a = signal.bilinear(num, den, fs * x / np.tan(x))  # |H| exact at f_c
+            b = np.concatenate([np.zeros(3 - b.size), b]) if b.size < 3 else b
+            rows.append(np.concatenate([b / a[0], a / a[0]]))
+        return np.array(rows)
+
     def sections(self) -> list[tuple[np.ndarray, np.ndarray]]:
         """(numerator, denominator) in s, highest power first, of each stage of the same H(s): the
         band limits, the transition and the step, for a state-space filter of one section after
@@ -71,13 +87,16 @@ def wk(f: np.ndarray | float) -> np.ndarray:
     return WK.response(f)
 
 
-def weight(x: np.ndarray, fs: float, weighting: Weighting = WK) -> np.ndarray:
-    """The signal ``x`` (sampled at ``fs`` Hz) through the weighting, applied as its exact
-    analogue response on the FFT of the record, zero-padded to twice its length so that the
-    filter's memory does not wrap around the record's ends."""
+def weight(x: np.ndarray, fs: float, weighting: Weighting = WK, workers: int | None = None) -> np.ndarray:
+    """The signal ``x`` (sampled at ``fs`` Hz; each row of a 2-D array is one) through the
+    weighting, applied as its exact analogue response on the FFT of the record, zero-padded to
+    twice its length so that the filter's memory does not wrap around the record's ends; the
+    rows' transforms on ``workers`` threads (scipy.fft)."""
     x = np.asarray(x, dtype=float)
-    n = fft.next_fast_len(2 * x.size, real=True)
-    return fft.irfft(fft.rfft(x, n) * _response_on_grid(weighting, n, float(fs)), n)[: x.size]
+    size = x.shape[-1]
+    n = fft.next_fast_len(2 * size, real=True)
+    spectrum = fft.rfft(x, n, axis=-1, workers=workers) * _response_on_grid(weighting, n, float(fs))
+    return fft.irfft(spectrum, n, axis=-1, workers=workers)[..., :size]
 
 
 @lru_cache(maxsize=8)
