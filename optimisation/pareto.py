@@ -22,3 +22,14 @@ def excess(points: np.ndarray, front: np.ndarray) -> np.ndarray:
     front; 0 or less means on or beyond the front."""
     rel = (points[:, None, :] - front[None, :, :]) / front[None, :, :]
     return np.min(np.max(rel, axis=2), axis=1)
+
+
+def largest_gaps(front: np.ndarray, ranges: np.ndarray) -> np.ndarray:
+    """The front's resolution: the largest step between neighbouring front points (n, 2), sorted by
+    the first criterion, in each criterion as a fraction of its ``ranges`` (2,) (e.g. its spread
+    over the domain). A finer grid puts its front points closer together."""
+    f = np.asarray(front, dtype=float)
+    if len(f) < 2:
+        return np.full(2, np.nan)
+    steps = np.abs(np.diff(f[np.argsort(f[:, 0])], axis=0))
+    return steps.max(axis=0) / np.asarray(ranges, dtype=float)

@@ -704,7 +704,7 @@ def build_parser(prog: str = "python -m pipeline") -> argparse.ArgumentParser:
                      help=f"the modified seat to optimise: {seat_help} (default, said on stderr: the validated "
                      f"seat {VALIDATED} when it refines the current {IDENTIFIED}, else that identified seat, else "
                      "appendix-a, the paper's Appendix A)")
-    opt.add_argument("--grid", type=int, default=10, metavar="N", help="values per decision variable (N³ designs)")
+    opt.add_argument("--grid", type=int, default=20, metavar="N", help="values per decision variable (N³ designs)")
     opt.add_argument("--duration", type=float, default=120.0, metavar="SECONDS", help="length of WNP per design")
     opt.add_argument("--load", type=_positive, default=100.0, metavar="KG", help="load mass [kg]")
     opt.add_argument("--seed", type=_count, default=1, metavar="N", help="the WNP realisation")

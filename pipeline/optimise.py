@@ -44,7 +44,7 @@ OPTIMUM_DIGITS = 4  # significant digits of the optimum's design variables
 
 @dataclass
 class Settings:
-    grid: int = 10  # values per variable
+    grid: int = 20  # values per variable (8000 designs: the batched kernel sweeps them in about 37 s here)
     duration: float = 120.0  # s of WNP per design
     fs: float = 1000.0
     load: float = 100.0  # kg
@@ -217,8 +217,7 @@ def report_md(o: Optimisation) -> str:
                      f"{e:+.2%} |")
     lines += ["", "The last column: how much worse than the front of the simulated grid designs each simulated "
               "poly-optimal point is, in the worse of its two criteria relative to the nearest front point (0 or "
-              f"less: on or beyond the front). The front holds {int(o.front.sum())} of the {len(o.designs)} "
-              "designs.",
+              f"less: on or beyond the front). {front_resolution(o)}",
               "", "## Table 2 (100 kg, 3 realisations of 180 s each)", "",
               "| excitation | SEAT conv | SEAT mod | travel conv [mm] | travel mod [mm] | SEAT gain [%] | "
               "travel gain [%] | paper SEAT conv / mod | paper travel conv / mod [mm] | paper's printed gains [%] | "
@@ -256,11 +255,33 @@ CAPTIONS = {
 }
 
 
+def front_gaps(o: Optimisation) -> np.ndarray:
+    """The largest step between neighbouring designs of the simulated front, in r.m.s. acceleration
+    and travel, as fractions of their ranges over the domain (eqs. 24-25's extremes)."""
+    s = o.scaling
+    points = o.designs.loc[o.front, ["rms_acc", "travel"]].to_numpy()
+    return pareto.largest_gaps(points, np.array([s.f1_max - s.f1_min, s.f2_max - s.f2_min]))
+
+
+def front_resolution(o: Optimisation) -> str:
+    """The report's sentence on the simulated front's resolution."""
+    gaps = front_gaps(o)
+    return (f"The front holds {int(o.front.sum())} of the {len(o.designs)} designs; neighbouring front designs "
+            f"are at most {gaps[0]:.1%} of the r.m.s. acceleration's range and {gaps[1]:.1%} of the travel's "
+            "apart (the front's resolution: a finer grid narrows it).")
+
+
 def limit_rows(limits: list[lq.Limit]) -> list[dict]:
     """For each input: the conventional seat's and the optimum's SEAT, the optimum's travel, the SEAT
     the LQ limit reaches at that travel and the share of that possible gain the optimum takes."""
     return [{"excitation": L.excitation, "seat_conventional": L.conventional.seat, "seat_optimum": L.optimum.seat,
-             "travel_optimum_mm": L.optimum.travel * 1e3, "seat_lq": L.lq_seat, "share": L.share} for L in limits]
+             "travel_optimum_mm": L.optimum.travel * 1e3, "seat_lq": _number(L.lq_seat), "share": _number(L.share)}
+            for L in limits]
+
+
+def _number(v: float) -> float | None:
+    """JSON's number, or null for what is not one (NaN: outside the front)."""
+    return float(v) if np.isfinite(v) else None
 
 
 def front_rows(limits: list[lq.Limit]) -> list[dict]:
@@ -300,11 +321,16 @@ def summary(o: Optimisation, made: provenance.Provenance) -> dict:
     from optimisation.design import DISPLAY
 
     x = [getattr(o.optimum, n) for n in NAMES]
+    gaps = front_gaps(o)
     return {"schema": SCHEMA, "provenance": made.to_dict(), "weight": o.compromise.w, "paper_weight": PAPER_WEIGHT,
             "optimum": [{"name": n, "value": f"{v * DISPLAY[n][1]:.4g}", "paper": f"{pv * DISPLAY[n][1]:.4g}",
                          "unit": DISPLAY[n][0], "si": v} for n, v, pv in zip(NAMES, x, PAPER_OPTIMUM, strict=True)],
             "table2": [{k: (None if v == "" else v) for k, v in r.items()} for r in o.table2],
             "lq_limit": limit_rows(o.limits),
+            "surfaces": {n: {"degree": f.degree, "r2": f.quality["r2"], "cv_rms_over_range": f.quality["cv_rms_rel"]}
+                         for n, f in o.surfaces.items()},
+            "front": {"designs": int(o.front.sum()), "of": len(o.designs), "largest_gap_rms_acc": _number(gaps[0]),
+                      "largest_gap_travel": _number(gaps[1])},
             "figures": [{"file": f"figures/{n}.png", "caption": CAPTIONS[n]} for n in FIGURES]}
 
 

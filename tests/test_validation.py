@@ -11,6 +11,7 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import recordings
@@ -565,13 +566,18 @@ def test_make_optimise_extends_the_campaigns_report_and_a_bad_optimisation_summa
 
     conv, opt_seat = Seat(0.80, 0.069, 0.011, 0.90, (71.0, 9.8)), Seat(0.66, 0.060, 0.010, 0.72, (26.0, 10.9))
     limit = Limit("EM3", conv, opt_seat, (), 0.073, (0.80 - 0.66) / (0.80 - 0.073))
-    o = SimpleNamespace(optimum=p, compromise=SimpleNamespace(w=0.42), table2=[row], limits=[limit])
+    designs = pd.DataFrame({"rms_acc": [1.0, 1.2], "travel": [0.08, 0.07]})  # two front designs
+    o = SimpleNamespace(optimum=p, compromise=SimpleNamespace(w=0.42), table2=[row], limits=[limit], surfaces={},
+                        designs=designs, front=np.array([True, True]),
+                        scaling=SimpleNamespace(f1_min=1.0, f1_max=1.4, f2_min=0.06, f2_max=0.10))
     (opt / "summary.json").write_text(json.dumps(summary(o, provenance.collect([]))), encoding="utf-8")
     page = report.publish(root / "val", opt, tmp_path).read_text(encoding="utf-8")
     assert 'id="optimisation"' in page and page.count("<img ") == 4 + 6 + len(FIGURES)
     assert 'id="lq-limit"' in page and "<td class=\"num\">19 %</td>" in page  # the share the optimum takes
     assert "<td class=\"num\">1.5</td>" in page and "<td class=\"num\">1.136</td>" in page  # V_add [L], C [L/(s bar)]
     assert S.read(tmp_path / "summary.json").optimisation["optimum"][0]["name"] == "V_add"
+    gaps = S.read(tmp_path / "summary.json").optimisation["front"]
+    assert gaps["largest_gap_rms_acc"] == pytest.approx(0.2 / 0.4) and gaps["largest_gap_travel"] == pytest.approx(0.25)
     (opt / "summary.json").write_text(json.dumps({"schema": "seat-rig/optimisation/1"}), encoding="utf-8")
     before = (tmp_path / "report.html").read_bytes()
     with pytest.raises(S.SummaryError, match=r"optimisation/summary.json: missing field 'provenance'"):
