@@ -114,7 +114,8 @@ view: $(STAMP) $(if $(RECORDINGS)$(FILES),,recordings)
 rerun-screenshots: $(DEV) browser recordings
 	$(BIN)/python -m tools.rerun_screenshots
 
-# the paper's section 5: a 10x10x10 sweep on a dask LocalCluster (SCHEDULER=address for a cluster),
+# the paper's section 5: a 20x20x20 sweep through the batched kernel on every core (SCHEDULER=address
+# for a dask cluster),
 # response surfaces, eq. 21 over w, the Pareto front, Table 2 -> out/optimisation
 # the validated seat (out/validation/parameters_refined.toml, else out/identification, else Appendix
 # A; said on stderr; PARAMETERS=appendix-a for the paper's), on the WNP reconstructed from the
