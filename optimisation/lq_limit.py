@@ -188,6 +188,15 @@ def passive_gain(source: Input, k_per_mass: float, c_per_mass: float) -> np.ndar
     return K
 
 
+def _transfer(source: Input, K: np.ndarray, f: np.ndarray) -> tuple[_Model, np.ndarray]:
+    """The closed loop's (sI − A)⁻¹ G at frequencies ``f`` [Hz]: (states, len(f)), from the white noise."""
+    m = _Model(source)
+    lam, V = np.linalg.eig(m.A - m.B @ K)
+    VinvG = np.linalg.solve(V, m.G)[:, 0]
+    s = 2j * np.pi * np.asarray(f, dtype=float)
+    return m, V @ (VinvG[:, None] / (s[None, :] - lam[:, None]))
+
+
 def response(source: Input, K: np.ndarray, spectrum: np.ndarray, n: int, fs: float) -> tuple[np.ndarray, np.ndarray]:
     """The closed loop v = −K x simulated on a platform acceleration record of ``n`` samples at
     ``fs`` [Hz] given as its rfft ``spectrum`` (recordings.excitation.spectrum: the sweep's own
@@ -195,17 +204,21 @@ def response(source: Input, K: np.ndarray, spectrum: np.ndarray, n: int, fs: flo
     at each bin the closed loop's transfer from the shaping filter's input, driven by the bin's
     acceleration over the filter's response. The record is the class's spectrum with random
     phases, so that input is white at every bin but DC, where the filter's response is 0."""
-    m = _Model(source)
-    A = m.A - m.B @ K
-    lam, V = np.linalg.eig(A)
-    VinvG = np.linalg.solve(V, m.G)[:, 0]
-    s = 2j * np.pi * np.fft.rfftfreq(n, 1 / fs)
-    X = V @ (VinvG[:, None] / (s[None, :] - lam[:, None]))  # (states, bins): (sI − A)⁻¹ G
+    m, X = _transfer(source, K, np.fft.rfftfreq(n, 1 / fs))
     H = (m.Cf @ X)[0] + m.Df  # the shaping filter's response (the control does not reach its states)
     with np.errstate(divide="ignore", invalid="ignore"):
         w = np.where(np.abs(H) > 0, spectrum / H, 0.0)
     w[0] = 0.0
     return np.fft.irfft(X[0] * w, n), np.fft.irfft((-K @ X)[0] * w, n)
+
+
+def acceleration_in_band(source: Input, K: np.ndarray, n: int, fs: float) -> float:
+    """The r.m.s. of v = −K x [m/s²] from its spectrum up to fs/2 only: the closed loop's one-sided
+    PSD 2W|H_v(j2πf)|² summed over the rfft bins of an ``n``-sample record at ``fs`` but DC (what
+    a record at ``fs`` can hold of the covariance's E[v²], which counts every frequency)."""
+    f = np.fft.rfftfreq(n, 1 / fs)[1:]
+    _, X = _transfer(source, K, f)
+    return float(np.sqrt(np.sum(2 * source.W * np.abs((K @ X)[0]) ** 2) * fs / n))
 
 
 def front(source: Input, ratios: Sequence[float], weighted: bool = False) -> list[Point]:
@@ -265,6 +278,11 @@ class FrontPoint:
     ratio: float
     rms_travel: float  # m, covariance
     a_w: float  # m/s², covariance
+    acceleration: float  # unweighted r.m.s. [m/s²], covariance (every frequency)
+    acceleration_in_band: float  # the same up to the record's fs/2 (acceleration_in_band())
+    rms_travel_record: float  # m, on the record
+    a_w_record: float  # m/s², on the record
+    acceleration_record: float  # m/s², on the record
     travel: float  # peak-to-peak [m] on the record (eq. 23)
     seat: float  # SEAT on the record
 
@@ -298,7 +316,9 @@ def limit(conventional, optimum, cls: InputClass, duration: float, fs: float, se
         K = gain(source, r, weighted=True)
         cov = closed_loop(source, K, r)
         z, v = response(source, K, X, n, fs)
-        points.append(FrontPoint(r, cov.travel, cov.weighted, peak_to_peak(z), rms_of(weight(v, fs)) / a_wp))
+        a_w = rms_of(weight(v, fs))
+        points.append(FrontPoint(r, cov.travel, cov.weighted, cov.acceleration, acceleration_in_band(source, K, n, fs),
+                                 rms_of(z), a_w, rms_of(v), peak_to_peak(z), a_w / a_wp))
     conv, opt = measure(conventional, acc, fs, load), measure(optimum, acc, fs, load)
     travel = np.array([q.travel for q in points])
     seats = np.array([q.seat for q in points])

@@ -285,9 +285,14 @@ def _number(v: float) -> float | None:
 
 
 def front_rows(limits: list[lq.Limit]) -> list[dict]:
-    """lq_limit.csv: every point of each input's LQ front."""
-    return [{"excitation": L.excitation, "c2_over_c1": q.ratio, "rms_travel_mm": q.rms_travel * 1e3,
-             "a_w_covariance": q.a_w, "travel_mm": q.travel * 1e3, "seat": q.seat} for L in limits for q in L.front]
+    """lq_limit.csv: every point of each input's LQ front, from its covariance and on the record
+    (r.m.s. travel [mm], a_w and the unweighted acceleration [m/s²], the covariance's also up to the
+    record's fs/2 only; the peak-to-peak travel [mm] and SEAT)."""
+    return [{"excitation": L.excitation, "c2_over_c1": q.ratio, "rms_travel_mm_covariance": q.rms_travel * 1e3,
+             "rms_travel_mm_record": q.rms_travel_record * 1e3, "a_w_covariance": q.a_w, "a_w_record": q.a_w_record,
+             "acceleration_covariance": q.acceleration, "acceleration_covariance_to_fs_2": q.acceleration_in_band,
+             "acceleration_record": q.acceleration_record, "travel_mm": q.travel * 1e3, "seat": q.seat}
+            for L in limits for q in L.front]
 
 
 def limit_md(limits: list[lq.Limit]) -> list[str]:

@@ -87,9 +87,10 @@ def test_no_passive_linear_design_lies_below_the_lq_optimum(source, weighted):
 def test_the_closed_loop_on_the_sweeps_realisation_agrees_with_its_covariance_within_2_percent(cls, weighted):
     """Issue 18's 2 % between the covariance and the controlled system simulated on the record the
     sweep uses (120 s at 1 kHz, seed 1): travel and Wk-weighted acceleration at every c2/c1, the
-    unweighted acceleration where it is the cost's. (With Wk in the cost the optimum's unweighted
-    acceleration carries content above the record's 500 Hz, which the covariance counts and no
-    1 kHz record can hold: 13 % for EM6.)"""
+    unweighted acceleration against the covariance's where it is the cost's, and everywhere
+    against the part of the covariance's below the record's 500 Hz. (With Wk in the cost the
+    optimum's unweighted acceleration carries content above 500 Hz, which the covariance counts
+    and no 1 kHz record can hold: 13 % for EM6.)"""
     fs, duration = 1000.0, 120.0
     source, X = lq.shaped(cls), excitation.spectrum(cls, duration, fs, 1)
     for ratio in (1e1, 1e3, 1e5, 1e7):
@@ -100,6 +101,7 @@ def test_the_closed_loop_on_the_sweeps_realisation_agrees_with_its_covariance_wi
         assert rms(weight(v, fs)) == pytest.approx(expected.weighted, rel=0.02)
         if not weighted:
             assert rms(v) == pytest.approx(expected.acceleration, rel=0.02)
+        assert rms(v) == pytest.approx(lq.acceleration_in_band(source, K, round(duration * fs), fs), rel=0.02)
 
 
 def test_the_spectrum_is_the_records_before_its_tapers():
