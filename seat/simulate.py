@@ -99,7 +99,11 @@ def default_substeps(fs: float) -> int:
 
 
 def _signal(values: object, name: str) -> np.ndarray:
-    x = np.ascontiguousarray(np.asarray(values, dtype=float))
+    """``values`` as a contiguous, writeable float array, checked. Writeable even when the caller's
+    is not (a record a dask worker received, a memory map): numba compiles a read-only array into
+    another specialisation of the kernel, whose results differ in the last bits (1e-16), and the
+    same input must give the same output on every path."""
+    x = np.require(np.asarray(values, dtype=float), requirements=("C", "W"))
     if x.ndim != 1 or x.size < 2:
         raise InputError(f"{name}: need a 1-D signal of at least 2 samples, got shape {x.shape}")
     bad = np.flatnonzero(~np.isfinite(x))

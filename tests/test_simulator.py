@@ -213,6 +213,11 @@ def test_a_batch_agrees_with_one_seat_at_a_time_and_does_not_depend_on_its_threa
     assert needed_finer >= 1  # the re-run with finer steps is exercised
     np.testing.assert_array_equal(seat.simulate_batch(seats[::-1], a, FS, 100.0, threads=1), stats[::-1])
     np.testing.assert_array_equal(seat.simulate_batch(seats[1:2], a, FS, 100.0, threads=1), stats[1:2])
+    frozen = a.copy()
+    frozen.flags.writeable = False  # as a dask worker receives it: the same bits all the same
+    np.testing.assert_array_equal(seat.simulate_batch(seats, frozen, FS, 100.0, threads=2), stats)
+    np.testing.assert_array_equal(seat.simulate(CONV, frozen, FS, 100.0).to_numpy(),
+                                  seat.simulate(CONV, a, FS, 100.0).to_numpy())
 
 
 def test_a_batch_names_the_seat_that_left_the_models_range():
