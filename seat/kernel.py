@@ -186,7 +186,8 @@ STATISTICS = ("x_ddot_sum", "x_ddot_sq", "x_w_sq", "z_sum", "z_sq", "z_min", "z_
 N_STATISTICS = len(STATISTICS)
 
 
-@njit(**_INLINE)
+@njit(**_JIT)  # not inlined: inlined into the parallel loop, the code compiled in a process and the
+# code numba loaded from its cache differed in the last bits (2e-16; tests/test_simulator.py)
 def _shaker_statistics(params, a_s, fs, n_sub, y0, sos, stats):
     """:func:`run_shaker`'s integration, keeping :data:`STATISTICS` in ``stats`` instead of rows.
     ``sos`` (sections × 6, a0 = 1) is the weighting as a digital filter, run in transposed direct

@@ -8,6 +8,10 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +22,7 @@ from tests.signals import band_limited, em3_like
 
 FS = 1000.0
 CONV, MOD = seat.conventional(), seat.modified()
+ROOT = Path(__file__).resolve().parents[1]
 M = 100.0 + 7.0  # load and suspension mass of Appendix A [kg]
 
 
@@ -218,6 +223,21 @@ def test_a_batch_agrees_with_one_seat_at_a_time_and_does_not_depend_on_its_threa
     np.testing.assert_array_equal(seat.simulate_batch(seats, frozen, FS, 100.0, threads=2), stats)
     np.testing.assert_array_equal(seat.simulate(CONV, frozen, FS, 100.0).to_numpy(),
                                   seat.simulate(CONV, a, FS, 100.0).to_numpy())
+
+
+def test_a_batch_compiled_here_equals_the_one_loaded_from_numbas_cache(tmp_path):
+    # the first process compiles the kernels into an empty cache, the second loads them: the same
+    # bits (a dask worker loads what the main process compiled)
+    script = ("import sys, numpy as np, seat; from recordings import excitation; from validation.weighting import WK; "
+              "a = excitation.synthesise('WNP', 20.0, 1000.0, 4); "
+              "np.save(sys.argv[1], seat.simulate_batch([seat.modified(), seat.conventional()], a, 1000.0, 100.0, "
+              "weighting=WK.digital(1000.0)))")
+    env = os.environ | {"NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(ROOT)}
+    for name in ("compiled", "loaded"):
+        subprocess.run([sys.executable, "-c", script, str(tmp_path / f"{name}.npy")], env=env, check=True,
+                       capture_output=True, cwd=tmp_path)
+    assert any((tmp_path / "cache").rglob("*.nbi"))  # the second run had a cache to load
+    np.testing.assert_array_equal(np.load(tmp_path / "loaded.npy"), np.load(tmp_path / "compiled.npy"))
 
 
 def test_a_batch_names_the_seat_that_left_the_models_range():
