@@ -44,7 +44,7 @@ def evaluate_batch(designs: np.ndarray, base: seat.SeatParameters, acc: np.ndarr
 
     The designs go :data:`BATCH` at a time through the batched kernel (:func:`seat.simulate_batch`)
     on ``threads`` threads (default: every core), Wk as the digital filter of
-    :meth:`~validation.weighting.Weighting.digital` (its a_w within 0.3 % of the exact analogue
+    :meth:`~validation.weighting.Weighting.digital` (its a_w within the test's 0.53 % of the exact analogue
     weighting's: tests/test_optimisation.py). A design's row does not depend on the others, the
     batch or the threads (bit for bit). ``advance(k)`` is called after each batch of k (progress).
     """

@@ -106,10 +106,11 @@ def connect(scheduler: str | None = None, workers: int = 2, local: bool = False)
         from distributed import Client, LocalCluster
     except ImportError:
         raise DaskMissing("the sweep's dask workers need the dask extra (pip install 'seat-rig[dask]'); "
-                          "or run it in this process (leave out --scheduler and --workers)") from None
+                          f"or run it in this process (leave out --scheduler and --workers, and unset "
+                          f"${SCHEDULER_ENV})") from None
 
     address = None if local else scheduler or os.environ.get(SCHEDULER_ENV)
     if address:
-        return Client(address)
+        return Client(address, timeout="10s")
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster)

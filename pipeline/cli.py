@@ -394,7 +394,6 @@ def _cmd_view(args: argparse.Namespace) -> int:
 def _cmd_paper(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from optimisation.sweep import connect
     from pipeline.paper import Settings, run, write
     if args.realisations < 2:
         raise seat.ParameterError(f"--realisations: {args.realisations}; a spread needs at least 2")
@@ -402,9 +401,9 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         raise seat.ParameterError(f"--duration: {args.duration} s; checking an input against its class at "
                                   "0.25 Hz resolution needs at least 80 s")
     s = Settings(choices=replace(CURRENT, seeds=tuple(range(args.realisations)), duration=args.duration),
-                 optimum=not args.no_optimum)
+                 optimum=not args.no_optimum, threads=1 if args.serial else None)
+    client = _cluster(None) if os.environ.get(SCHEDULER_ENV) and not (args.serial or args.no_optimum) else None
     with claimed(args.out, NEEDS["optimisation"]):
-        client = connect() if os.environ.get(SCHEDULER_ENV) and not (args.serial or args.no_optimum) else None
         try:
             st = run(s, client)
         finally:
@@ -442,13 +441,27 @@ def _sweep_client(args: argparse.Namespace):
     """The dask client optimise's sweep runs on: --scheduler's (or $DASK_SCHEDULER_ADDRESS's
     unless --threads or --serial keep it here), a LocalCluster of --workers; else None (the
     batched kernel in this process)."""
-    from optimisation.sweep import connect
-
     if args.workers is not None:
+        from optimisation.sweep import connect
+
         return connect(None, args.workers, local=True)
     if args.scheduler or (os.environ.get(SCHEDULER_ENV) and not args.serial and args.threads is None):
-        return connect(args.scheduler)
+        return _cluster(args.scheduler)
     return None
+
+
+def _cluster(scheduler: str | None):
+    """A client of the dask scheduler at ``scheduler`` (else $DASK_SCHEDULER_ADDRESS); one that
+    cannot be reached is the user's mistake, named in one line."""
+    from optimisation.sweep import connect
+
+    where = f"--scheduler {scheduler}" if scheduler else f"${SCHEDULER_ENV}={os.environ.get(SCHEDULER_ENV)}"
+    try:
+        return connect(scheduler)
+    except DaskMissing:
+        raise
+    except (OSError, ValueError, TypeError) as exc:  # a malformed address, no scheduler there, a timeout
+        raise seat.ParameterError(f"{where}: no dask scheduler reached ({exc})") from None
 
 
 def _cmd_optimise(args: argparse.Namespace) -> int:
@@ -473,8 +486,8 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     cons = Constraints(exposure_hours=args.exposure_hours, travel_limit=limit)
     settings = Settings(grid=args.grid, duration=args.duration, load=args.load, seed=args.seed, constraints=cons,
                         wnp=excitation.wnp(args.wnp), wnp_name=args.wnp)
+    client = _sweep_client(args)  # before the folder is claimed: a scheduler not reached is no disk error
     with claimed(args.out, NEEDS["optimisation"]):
-        client = _sweep_client(args)
         try:
             o = run(base, settings, client, threads=1 if args.serial else args.threads)
         except ValueError as exc:

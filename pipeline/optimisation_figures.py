@@ -225,7 +225,8 @@ def lq_limit(o, path: Path) -> None:
         bottom.set(xlabel="peak-to-peak travel [mm] (eq. 23)", ylabel="SEAT (Wk)")
         if np.isfinite(L.lq_seat):
             bottom.plot([L.optimum.travel * 1e3] * 2, [L.lq_seat, L.optimum.seat], "r:", lw=1)
-            bottom.annotate(f"limit {L.lq_seat:.3f}; the optimum takes {L.share:.0%} of the gain",
+            taken = f"; the optimum takes {L.share:.0%} of the gain" if np.isfinite(L.share) else ""
+            bottom.annotate(f"limit {L.lq_seat:.3f}{taken}",
                             (L.optimum.travel * 1e3, L.lq_seat), textcoords="offset points", xytext=(-6, 4),
                             ha="right", fontsize=8)
     _save(fig, path)

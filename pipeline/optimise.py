@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numba
 import numpy as np
 import pandas as pd
 
@@ -86,7 +87,7 @@ def run(base: seat.SeatParameters, s: Settings, client=None, threads: int | None
     the sweep on the dask ``client``'s workers, or without one in this process on ``threads``
     threads (default: every core)."""
     seconds = {}
-    threads = threads or workers()
+    threads = min(threads or workers(), numba.config.NUMBA_NUM_THREADS)  # what the batched kernel can use
     acc = excitation.synthesise(s.wnp, s.duration, s.fs, s.seed)
     x = grid(s.grid)
     with Timer() as t:
@@ -279,6 +280,11 @@ def limit_rows(limits: list[lq.Limit]) -> list[dict]:
             for L in limits]
 
 
+def _shown(v: float, spec: str) -> str:
+    """``v`` formatted, or a dash where there is no number (NaN: the optimum's travel outside the front)."""
+    return format(v, spec) if np.isfinite(v) else "–"
+
+
 def _number(v: float) -> float | None:
     """JSON's number, or null for what is not one (NaN: outside the front)."""
     return float(v) if np.isfinite(v) else None
@@ -300,20 +306,21 @@ def limit_md(limits: list[lq.Limit]) -> list[str]:
     if not limits:
         return []
     lines = ["## How far from possible: the LQ limit of eq. 1", "",
-             "The least SEAT any suspension force could give at the same travel: the seat linear about its ride "
+             "What the force that minimises eq. 1 would give at the same travel: the seat linear about its ride "
              "height with the whole suspension force free, the input as the output of its class's shaping "
              "filter, and the full-state feedback that minimises eq. 1 with Wk on the acceleration "
              f"(J = c1 E[ẍ_w²] + c2 E[z²] + {lq.UNWEIGHTED_SHARE:g} c1 E[ẍ²]), for c2/c1 from "
              f"{lq.RATIOS[0]:g} to {lq.RATIOS[-1]:g} s⁻⁴; each point simulated on the sweep's own record for "
              "its SEAT and eq. 23's travel (docs/optimisation.md, the LQ limit). The feedback knows every state, "
-             "the input's shaping filter's too: no passive or active seat does better, and one that senses "
-             "less may not come close.", "",
+             "the input's shaping filter's too. In r.m.s. terms (a_w against r.m.s. travel) no linear seat, "
+             "passive or active, lies below it (tested); read as SEAT against eq. 23's peak-to-peak travel it is "
+             "the same controllers on the record, a reference rather than a proven bound.", "",
              "| excitation | SEAT conventional | SEAT optimum | optimum's travel [mm] | SEAT of the limit there | "
              "share of the possible gain the optimum takes | k/M, c/M conventional | k/M, c/M optimum |",
              "|---|---|---|---|---|---|---|---|"]
     for L in limits:
         lines.append(f"| {L.excitation} | {L.conventional.seat:.3f} | {L.optimum.seat:.3f} | "
-                     f"{L.optimum.travel * 1e3:.1f} | {L.lq_seat:.3f} | {L.share:.1%} | "
+                     f"{L.optimum.travel * 1e3:.1f} | {_shown(L.lq_seat, '.3f')} | {_shown(L.share, '.1%')} | "
                      f"{L.conventional.linear[0]:.1f} s⁻², {L.conventional.linear[1]:.2f} s⁻¹ | "
                      f"{L.optimum.linear[0]:.1f} s⁻², {L.optimum.linear[1]:.2f} s⁻¹ |")
     lines += ["", "k/M and c/M: each seat's statistical linearisation at that input (the suspension force per "

@@ -44,6 +44,7 @@ class Settings:
     optimum: bool = True  # run the optimisation (with its uncertainty) on the chosen WNP
     grid: int = 10  # the optimisation's values per variable
     opt_duration: float = 120.0  # s of WNP per design
+    threads: int | None = None  # the sweep's threads in this process (None: every core)
 
 
 @dataclass(frozen=True)
@@ -103,7 +104,7 @@ def optimise_on(wnp, s: Settings, client=None):
 
     opt = OptSettings(grid=s.grid, duration=s.opt_duration, constraints=Constraints(travel_limit=TRAVEL_LIMIT),
                       wnp=wnp, wnp_name="reconstructed")
-    return run(seat.named("appendix-a"), opt, client)
+    return run(seat.named("appendix-a"), opt, client, threads=s.threads)
 
 
 def optimum_prediction(rec: paper_fit.Reconstruction, s: Settings, client=None):

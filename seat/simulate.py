@@ -265,8 +265,9 @@ def simulate_batch(seats: Sequence[SeatParameters], platform_acc: object, fs: fl
         numba.set_num_threads(use)
         try:
             kernel.run_shaker_batch(P, a_s, float(fs), n_sub, y0, sos, stats)
-            fast = (P[:, kernel.BETA] + P[:, kernel.GAMMA]) * stats[:, v_max] / (fs * MAX_FRICTION_RATE_STEP)
-            gone = ~np.isfinite(stats).all(axis=1) | (fast > MAX_BATCH_SUBSTEPS)  # diverged: not run again
+            rate = np.where(P[:, kernel.K_FF] > 0, P[:, kernel.BETA] + P[:, kernel.GAMMA], 0.0) * stats[:, v_max]
+            too_fast = rate / (fs * MAX_FRICTION_RATE_STEP) > MAX_BATCH_SUBSTEPS
+            gone = ~np.isfinite(stats).all(axis=1) | too_fast  # not run again
             finer = np.array([n_sub0 if gone[i] else _substeps_for_friction(P[i], float(stats[i, v_max]), fs, n_sub0)
                               for i in range(len(seats))], np.int64)
             again = np.flatnonzero(finer > n_sub)
@@ -278,6 +279,10 @@ def simulate_batch(seats: Sequence[SeatParameters], platform_acc: object, fs: fl
             numba.set_num_threads(before)
     left = np.flatnonzero(gone | ~np.isfinite(stats).all(axis=1))
     if left.size:
-        raise InputError(f"platform_acc: the simulation of seat {int(left[0])} ({seats[int(left[0])].name!r}) left "
-                         "the model's range (state not finite); check the input's level and the parameters")
+        i = int(left[0])
+        why = (f"reached |ż| = {stats[i, v_max]:.3g} m/s, whose friction would need more than {MAX_BATCH_SUBSTEPS:,} "
+               "integrator steps per sample" if too_fast[i] and np.isfinite(stats[i]).all()
+               else "left the model's range (state not finite)")
+        raise InputError(f"platform_acc: the simulation of seat {i} ({seats[i].name!r}) {why}; check the input's "
+                         "level and the parameters")
     return stats

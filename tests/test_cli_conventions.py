@@ -115,6 +115,17 @@ def test_an_options_mistake_is_one_line_before_anything_runs(args, named):
     assert res.stdout == "" and "Traceback" not in res.stderr
 
 
+def test_a_scheduler_that_cannot_be_reached_is_one_line_and_writes_nothing(tmp_path, monkeypatch):
+    # a malformed address, given or in the environment: named in one line, exit 2, no folder claimed
+    out = tmp_path / "opt"
+    res = run_pipeline("optimise", "--parameters", "appendix-a", "--scheduler", "nonsense", "--out", str(out))
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "--scheduler nonsense" in res.stderr, res.stderr
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", "bad")
+    res = run_pipeline("optimise", "--parameters", "appendix-a", "--out", str(out))
+    assert res.returncode == 2 and "$DASK_SCHEDULER_ADDRESS=bad" in res.stderr and "Traceback" not in res.stderr
+    assert not out.exists()
+
+
 def test_the_old_command_name_points_to_the_new():
     res = run_pipeline("check", "x.mcap")
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "`inspect`" in res.stderr

@@ -42,7 +42,8 @@ def test_a_sweep_on_a_two_worker_local_cluster_equals_the_serial_one():
 def test_the_sweeps_criteria_agree_with_the_simulator_and_the_exact_weighting():
     # the batched path against seat.simulate and validation.metrics on the same designs: rounding
     # (1e-9) for the r.m.s. acceleration and the travels; a_w and SEAT through the digital Wk within
-    # 0.3 % of the exact analogue weighting's (its warp bound at 20 Hz, test_validation_metrics)
+    # 0.53 % of the exact analogue weighting's: the digital response's bound up to 20 Hz
+    # (test_validation_metrics), above which EM3's seat carries next to nothing of its weighted power
     from optimisation.criteria import COLUMNS, evaluate_batch
     from optimisation.design import apply
     from validation.metrics import peak_to_peak, rms
@@ -59,17 +60,22 @@ def test_the_sweeps_criteria_agree_with_the_simulator_and_the_exact_weighting():
         expected = {"rms_acc": rms(a - a.mean()), "travel": peak_to_peak(z), "rms_travel": rms(z - z.mean()),
                     "a_w": a_w, "seat": a_w / rms(weight(acc, 1000.0))}
         for name, value in expected.items():
-            limit = 3e-3 if name in ("a_w", "seat") else 1e-9
+            limit = 4 * (np.pi * 20 / 1000) ** 2 / 3 if name in ("a_w", "seat") else 1e-9
             assert row[COLUMNS.index(name)] == pytest.approx(value, rel=limit), name
 
 
-def test_the_local_sweep_does_not_depend_on_its_threads_or_its_batches():
+@pytest.mark.skipif(sweep.workers() < 2, reason="two threads need two cores")
+def test_the_local_sweep_does_not_depend_on_its_threads_or_its_batches(monkeypatch):
+    from optimisation import criteria
+
     acc = excitation.synthesise("WNP", 20.0, 1000.0, 4)
-    designs = grid(4)[::3]  # 22 designs
+    designs = grid(5)  # 125 designs: two batches of 64 and 61
     both = sweep.local(designs, seat.modified(), acc, 1000.0, 100.0, threads=2)
     np.testing.assert_array_equal(sweep.serial(designs, seat.modified(), acc, 1000.0, 100.0), both)
     np.testing.assert_array_equal(sweep.local(designs[::-1], seat.modified(), acc, 1000.0, 100.0), both[::-1])
     np.testing.assert_array_equal(sweep.local(designs[5:6], seat.modified(), acc, 1000.0, 100.0), both[5:6])
+    monkeypatch.setattr(criteria, "BATCH", 7)  # other batches: 18 of 7 and one of 6
+    np.testing.assert_array_equal(sweep.local(designs, seat.modified(), acc, 1000.0, 100.0, threads=2), both)
     assert len(np.unique(both[:, 1])) == len(designs)  # the designs differ, so equality means something
 
 

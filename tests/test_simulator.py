@@ -231,12 +231,13 @@ def test_a_batch_compiled_here_equals_the_one_loaded_from_numbas_cache(tmp_path)
     script = ("import sys, numpy as np, seat; from recordings import excitation; from validation.weighting import WK; "
               "a = excitation.synthesise('WNP', 20.0, 1000.0, 4); "
               "np.save(sys.argv[1], seat.simulate_batch([seat.modified(), seat.conventional()], a, 1000.0, 100.0, "
-              "weighting=WK.digital(1000.0)))")
+              "weighting=WK.digital(1000.0))); "
+              "print(sum(seat.kernel.run_shaker_batch.stats.cache_hits.values()))")
     env = os.environ | {"NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(ROOT)}
-    for name in ("compiled", "loaded"):
-        subprocess.run([sys.executable, "-c", script, str(tmp_path / f"{name}.npy")], env=env, check=True,
-                       capture_output=True, cwd=tmp_path)
-    assert any((tmp_path / "cache").rglob("*.nbi"))  # the second run had a cache to load
+    hits = [int(subprocess.run([sys.executable, "-c", script, str(tmp_path / f"{name}.npy")], env=env, check=True,
+                               capture_output=True, text=True, cwd=tmp_path).stdout.split()[-1])
+            for name in ("compiled", "loaded")]
+    assert hits == [0, 1]  # compiled by the first, loaded from the cache by the second
     np.testing.assert_array_equal(np.load(tmp_path / "loaded.npy"), np.load(tmp_path / "compiled.npy"))
 
 

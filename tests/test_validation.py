@@ -578,6 +578,10 @@ def test_make_optimise_extends_the_campaigns_report_and_a_bad_optimisation_summa
     assert S.read(tmp_path / "summary.json").optimisation["optimum"][0]["name"] == "V_add"
     gaps = S.read(tmp_path / "summary.json").optimisation["front"]
     assert gaps["largest_gap_rms_acc"] == pytest.approx(0.2 / 0.4) and gaps["largest_gap_travel"] == pytest.approx(0.25)
+    older = {k: v for k, v in summary(o, provenance.collect([])).items() if k not in ("lq_limit", "front", "surfaces")}
+    (opt / "summary.json").write_text(json.dumps(older), encoding="utf-8")  # as make optimise wrote it before them
+    page = report.publish(root / "val", opt, tmp_path).read_text(encoding="utf-8")
+    assert 'id="optimisation"' in page and 'id="lq-limit"' not in page
     (opt / "summary.json").write_text(json.dumps({"schema": "seat-rig/optimisation/1"}), encoding="utf-8")
     before = (tmp_path / "report.html").read_bytes()
     with pytest.raises(S.SummaryError, match=r"optimisation/summary.json: missing field 'provenance'"):

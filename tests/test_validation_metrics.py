@@ -30,15 +30,18 @@ def test_wk_is_a_complex_response_that_vanishes_at_dc_and_rolls_off():
 
 
 def test_wk_as_a_digital_filter_keeps_the_analogue_response():
-    # bilinear, each stage prewarped at its corner: the frequency axis is warped by at most
-    # (πf/fs)²/3, and Wk's magnitude changes at most twice as fast as f (40 dB/decade), so the
-    # limits are 2(πf/fs)²/3 at the band's top: 0.27 % to 20 Hz, 1.7 % to 50 Hz at 1000 Hz
+    # bilinear, each stage prewarped at its corner f_c: at f the stage sees f moved by
+    # |x² − x_c²|/3 (x = πf/fs). The stages at 0.4, 3.35 and 12.5 Hz: at most x²/3 up to a band top
+    # above them, with a log-magnitude slope of at most 2 together (40 dB/decade); the 100 Hz stage:
+    # moved by up to x_2²/3, its log-slope 2(f/f2)² at most below f2, so x²·2/3 again. The limit is
+    # the sum, 4(πf/fs)²/3 at the band's top: 0.53 % to 20 Hz, 3.3 % to 50 Hz at 1000 Hz. The
+    # corners are checked exactly after, which a filter without prewarping fails.
     from scipy import signal
 
     from validation.weighting import WK
 
     fs = 1000.0
-    for top, limit in ((20.0, 2 * (np.pi * 20 / fs) ** 2 / 3), (50.0, 2 * (np.pi * 50 / fs) ** 2 / 3)):
+    for top, limit in ((20.0, 4 * (np.pi * 20 / fs) ** 2 / 3), (50.0, 4 * (np.pi * 50 / fs) ** 2 / 3)):
         f = np.geomspace(0.5, top, 200)
         _, h = signal.sosfreqz(WK.digital(fs), worN=f, fs=fs)
         assert np.max(np.abs(np.abs(h) / np.abs(validation.wk(f)) - 1)) <= limit, top

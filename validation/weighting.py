@@ -49,8 +49,13 @@ class Weighting:
     def digital(self, fs: float) -> np.ndarray:
         """The weighting as a digital filter at ``fs`` [Hz], scipy's ``sos`` layout (sections × 6):
         each stage of :meth:`sections` by the bilinear transform, prewarped at its own corner
-        (f1, f2, f4, f6), so that each corner stays where it is; the rest of the frequency axis is
-        warped by at most (πf/fs)²/3 in relative terms (tests/test_weighting.py)."""
+        (f1, f2, f4, f6), so that each stage is exact there. Elsewhere a stage prewarped at f_c
+        sees the frequency f moved by (x² − x_c²)/3 in relative terms, x = πf/fs, x_c = πf_c/fs:
+        the 100 Hz stage by −3.3 % at low frequencies at 1 kHz, where its magnitude hardly moves
+        (the bound and the measured error: tests/test_validation_metrics.py). Needs fs above
+        twice the highest corner."""
+        if not fs > 2 * max(f for f in (self.f1, self.f2, self.f4, self.f6) if np.isfinite(f)):
+            raise ValueError(f"fs: {fs} Hz is not above twice the weighting's highest corner")
         from scipy import signal
 
         corners = (self.f1, self.f2, self.f4, self.f6)
