@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 import seat
-from optimisation import sweep
+from optimisation import cluster, sweep
 from optimisation.design import apply, grid
 from recordings import excitation
 from seat import kernel, layout
@@ -59,7 +59,7 @@ def main() -> None:
     ideal = len(designs) * DURATION_S / (cores * rate)
     few = grid(CLUSTER_DESIGNS)
     t_one = _best(lambda: sweep.local(few, base, acc, FS, LOAD, threads=1), 2)
-    client = sweep.connect(workers=2)
+    client = cluster.connect(workers=2)
     try:
         t_warm = sweep.warm(client, base, acc, FS, LOAD)  # each worker's first import and cached compile
         t_cluster = _best(lambda: sweep.on_cluster(few, base, acc, FS, LOAD, client), 2)

@@ -11,7 +11,6 @@ results do not depend on how the designs are split: each design's simulation is 
 from __future__ import annotations
 
 import math
-import os
 import time
 
 import numpy as np
@@ -24,7 +23,6 @@ from seat.parallel import workers
 from seat.progress import phase
 
 MIN_TASK_S = 0.1
-SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
 
 
 def frame(designs: np.ndarray, values: np.ndarray) -> pd.DataFrame:
@@ -92,25 +90,3 @@ def warm(client, base: seat.SeatParameters, acc: np.ndarray, fs: float, load: fl
     t0 = time.perf_counter()
     client.run(evaluate_batch, np.array([[1e-3, 1e-8, 3.0]]), base, acc[: round(2 * fs)], fs, load, 1)
     return time.perf_counter() - t0
-
-
-class DaskMissing(RuntimeError):
-    """dask.distributed is not installed: a one-line error naming the extra and --serial."""
-
-
-def connect(scheduler: str | None = None, workers: int = 2, local: bool = False):
-    """A dask client: on ``scheduler`` (or $DASK_SCHEDULER_ADDRESS) when given and not ``local``,
-    else a LocalCluster of ``workers`` single-threaded processes on this machine. Without the dask
-    extra installed, :class:`DaskMissing`."""
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError:
-        raise DaskMissing("the sweep's dask workers need the dask extra (pip install 'seat-rig[dask]'); "
-                          f"or run it in this process (leave out --scheduler and --workers, and unset "
-                          f"${SCHEDULER_ENV})") from None
-
-    address = None if local else scheduler or os.environ.get(SCHEDULER_ENV)
-    if address:
-        return Client(address, timeout="10s")
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    return Client(cluster)

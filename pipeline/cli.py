@@ -16,7 +16,7 @@ from contextlib import nullcontext
 from pathlib import Path
 
 import seat
-from optimisation.sweep import SCHEDULER_ENV, DaskMissing
+from optimisation.cluster import SCHEDULER_ENV, DaskMissing
 from pipeline import __version__
 from recordings import RecordingError, excitation
 from recordings.folders import NEEDS, OutputError, claimed
@@ -442,7 +442,7 @@ def _sweep_client(args: argparse.Namespace):
     unless --threads or --serial keep it here), a LocalCluster of --workers; else None (the
     batched kernel in this process)."""
     if args.workers is not None:
-        from optimisation.sweep import connect
+        from optimisation.cluster import connect
 
         return connect(None, args.workers, local=True)
     if args.scheduler or (os.environ.get(SCHEDULER_ENV) and not args.serial and args.threads is None):
@@ -453,7 +453,7 @@ def _sweep_client(args: argparse.Namespace):
 def _cluster(scheduler: str | None):
     """A client of the dask scheduler at ``scheduler`` (else $DASK_SCHEDULER_ADDRESS); one that
     cannot be reached is the user's mistake, named in one line."""
-    from optimisation.sweep import connect
+    from optimisation.cluster import connect
 
     where = f"--scheduler {scheduler}" if scheduler else f"${SCHEDULER_ENV}={os.environ.get(SCHEDULER_ENV)}"
     try:

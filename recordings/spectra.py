@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import fft, signal
+from scipy import fft
 
 SEGMENT_S = 16.0  # s, Welch segment: Δf = 0.0625 Hz
 
@@ -49,6 +49,8 @@ def spectra(fs: float, *signals: np.ndarray) -> Transforms:
     """The Welch transforms of ``signals`` at ``fs`` [Hz], for :meth:`Transforms.density`."""
     arrays = [np.asarray(s, dtype=float) for s in signals]
     nperseg = segment_length(fs, arrays[0].size)
+    from scipy import signal  # here: 0.7 s to import, which the CLI's other paths skip
+
     window = signal.get_window("hann", nperseg)
     scale = np.sqrt(1.0 / (fs * float(np.sum(window**2))))
     f = fft.rfftfreq(nperseg, 1 / fs)

@@ -7,6 +7,8 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
+import pipeline  # noqa: F401  before numpy loads: it sets OPENBLAS_NUM_THREADS, as the command does
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

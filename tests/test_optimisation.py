@@ -15,8 +15,8 @@ import pandas as pd
 import pytest
 
 import seat
+from optimisation import cluster, pareto, surface, sweep
 from optimisation import objective as obj
-from optimisation import pareto, surface, sweep
 from optimisation.design import BOUNDS, from_unit, grid, to_unit
 from optimisation.table2 import PAPER, gain
 from recordings import excitation
@@ -29,7 +29,7 @@ def test_a_sweep_on_a_two_worker_local_cluster_equals_the_serial_one():
     acc = excitation.synthesise("WNP", 20.0, 1000.0, 4)
     designs = grid(2)
     expected = sweep.serial(designs, seat.modified(), acc, 1000.0, 100.0)
-    client = sweep.connect(workers=2)
+    client = cluster.connect(workers=2)
     try:
         assert len(client.scheduler_info(n_workers=-1)["workers"]) == 2
         got = sweep.on_cluster(designs, seat.modified(), acc, 1000.0, 100.0, client)
@@ -263,8 +263,8 @@ def test_an_existing_cluster_is_reached_by_its_address(monkeypatch):
     from distributed import LocalCluster
 
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
-        monkeypatch.setenv(sweep.SCHEDULER_ENV, cluster.scheduler_address)
-        client = sweep.connect()  # no address given: DASK_SCHEDULER_ADDRESS
+        monkeypatch.setenv(cluster.SCHEDULER_ENV, cluster.scheduler_address)
+        client = cluster.connect()  # no address given: DASK_SCHEDULER_ADDRESS
         try:
             assert client.scheduler.address == cluster.scheduler_address
             acc = excitation.synthesise("WNP", 20.0, 1000.0, 4)

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import find_peaks
 
 from recordings.spectra import spectra
 from validation.weighting import WK, Weighting, weight
@@ -132,6 +131,8 @@ def coherent_peak(t: Transmissibility, band: tuple[float, float], coherence_min:
         inner[k:] &= ok[:-k]
         inner[:-k] &= ok[k:]
         inner[:k] = inner[-k:] = False
+    from scipy.signal import find_peaks  # here: scipy.signal takes 0.7 s to import, which the CLI's other paths skip
+
     peaks, props = find_peaks(np.where(ok, ha, 0.0), prominence=0.0)
     eps = t.random_error()
     found = [(ha[k], k) for k, prominence in zip(peaks, props["prominences"], strict=True)
