@@ -221,7 +221,7 @@ def _optimise_in(folder: Path, *args: str) -> subprocess.CompletedProcess[str]:
                           timeout=600, check=False)
 
 
-def test_optimise_takes_the_identified_seat_then_appendix_a_with_a_note(tmp_path):
+def test_optimise_takes_the_identified_seat_then_appendix_a_with_a_note(tmp_path, monkeypatch, capsys):
     """Issue 16 item 7: out/identification's seat by default, Appendix A (with a note) without one;
     the paper's 120 mm travel constraint on unless switched off; WNP as Table 1 implies it."""
     alone = _optimise_in(tmp_path)
@@ -241,17 +241,19 @@ def test_optimise_takes_the_identified_seat_then_appendix_a_with_a_note(tmp_path
     report = (tmp_path / "out/opt2/report.md").read_text(encoding="utf-8")
     assert "Constraints on" not in report and "(flat," in report
     # make validate's refinement of that identification, written after it, is the seat taken; one
-    # older than the identification refines another and is passed over
+    # older than the identification refines another and is passed over (the choice itself, which
+    # the runs above have shown to be the seat optimised)
+    from pipeline.cli import _identified_seat
+
     validated = tmp_path / "out/validation/parameters_refined.toml"
     validated.parent.mkdir(parents=True)
     seat.save(seat.modified().replace(A_ef=7.6e-3, m_sh=3.0, name="refined"), validated)
-    refined = _optimise_in(tmp_path, "--out", "out/opt4")
-    assert refined.returncode == 0 and "optimising the validated seat" in refined.stderr, refined.stderr
-    assert seat.load(tmp_path / "out/opt4/optimum.toml").m_sh == pytest.approx(3.0)
+    monkeypatch.chdir(tmp_path)
+    assert _identified_seat() == Path("out/validation/parameters_refined.toml")
+    assert "optimising the validated seat" in capsys.readouterr().err
     os.utime(validated, (1.0, 1.0))  # older than the identification
-    stale = _optimise_in(tmp_path, "--out", "out/opt5")
-    assert stale.returncode == 0 and "optimising the identified seat" in stale.stderr, stale.stderr
-    assert seat.load(tmp_path / "out/opt5/optimum.toml").m_sh == 0.0
+    assert _identified_seat() == Path("out/identification/parameters.toml")
+    assert "optimising the identified seat" in capsys.readouterr().err
     # a seat without a reservoir has nothing to optimise: one line, exit 2
     seat.save(seat.conventional(), ident / "parameters.toml", overwrite=True)
     bad = _optimise_in(tmp_path, "--out", "out/opt3")
