@@ -27,7 +27,6 @@ from seat.simulate import _state_vector, parameter_vector
 
 DESIGNS = 10  # per axis: the default grid's 1000 designs
 DURATION_S, FS, LOAD = 120.0, 1000.0, 100.0
-CLUSTER_DESIGNS = 5  # per axis on the cluster: 125 designs (its start-up is not what is measured)
 
 
 def _best(fn, repeats: int = 3) -> float:
@@ -57,19 +56,18 @@ def main() -> None:
     sweep.local(designs[:2], base, acc, FS, LOAD)  # numba's cache, once
     t_local = _best(lambda: sweep.local(designs, base, acc, FS, LOAD), 2)
     ideal = len(designs) * DURATION_S / (cores * rate)
-    few = grid(CLUSTER_DESIGNS)
-    t_one = _best(lambda: sweep.local(few, base, acc, FS, LOAD, threads=1), 2)
+    t_one = _best(lambda: sweep.local(designs, base, acc, FS, LOAD, threads=1), 1)
     client = cluster.connect(workers=2)
     try:
         t_warm = sweep.warm(client, base, acc, FS, LOAD)  # each worker's first import and cached compile
-        t_cluster = _best(lambda: sweep.on_cluster(few, base, acc, FS, LOAD, client), 2)
+        t_cluster = _best(lambda: sweep.on_cluster(designs, base, acc, FS, LOAD, client), 2)
     finally:
         client.close()
     print(f"optimisation sweep: designs of {DURATION_S:g} s WNP on {cores} cores; one core's kernel "
           f"simulates {rate:,.0f} s/s (the baseline)")
     print(f"  {len(designs)} designs in this process: {t_local:.2f} s; ideal {ideal:.2f} s; "
           f"{t_local / ideal:.2f}x the ideal (target 1.3x)")
-    print(f"  {len(few)} designs, batched on 1 thread {t_one:.2f} s; on 2 dask workers {t_cluster:.2f} s: "
+    print(f"  {len(designs)} designs, batched on 1 thread {t_one:.2f} s; on 2 dask workers {t_cluster:.2f} s: "
           f"{t_cluster / (t_one / 2):.2f}x serial-per-worker (target 1.3x); workers' start-up {t_warm:.1f} s")
 
 

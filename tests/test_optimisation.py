@@ -264,11 +264,11 @@ def test_optimise_takes_the_identified_seat_then_appendix_a_with_a_note(tmp_path
 def test_an_existing_cluster_is_reached_by_its_address(monkeypatch):
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
-        monkeypatch.setenv(cluster.SCHEDULER_ENV, cluster.scheduler_address)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as running:
+        monkeypatch.setenv(cluster.SCHEDULER_ENV, running.scheduler_address)
         client = cluster.connect()  # no address given: DASK_SCHEDULER_ADDRESS
         try:
-            assert client.scheduler.address == cluster.scheduler_address
+            assert client.scheduler.address == running.scheduler_address
             acc = excitation.synthesise("WNP", 20.0, 1000.0, 4)
             designs = grid(2)[:3]
             np.testing.assert_array_equal(sweep.on_cluster(designs, seat.modified(), acc, 1000.0, 100.0, client),
