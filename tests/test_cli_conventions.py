@@ -116,14 +116,17 @@ def test_an_options_mistake_is_one_line_before_anything_runs(args, named):
 
 
 def test_a_scheduler_that_cannot_be_reached_is_one_line_and_writes_nothing(tmp_path, monkeypatch):
-    # a malformed address, given or in the environment: named in one line, exit 2, no folder claimed
+    # a malformed address, in the environment (the command) or given (the option's own message)
+    from pipeline.cli import _cluster
+    from seat import ParameterError
+
     out = tmp_path / "opt"
-    res = run_pipeline("optimise", "--parameters", "appendix-a", "--scheduler", "nonsense", "--out", str(out))
-    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "--scheduler nonsense" in res.stderr, res.stderr
     monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", "bad")
     res = run_pipeline("optimise", "--parameters", "appendix-a", "--out", str(out))
-    assert res.returncode == 2 and "$DASK_SCHEDULER_ADDRESS=bad" in res.stderr and "Traceback" not in res.stderr
-    assert not out.exists()
+    assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
+    assert "$DASK_SCHEDULER_ADDRESS=bad: no dask scheduler reached" in res.stderr and not out.exists()
+    with pytest.raises(ParameterError, match=r"^--scheduler nonsense: no dask scheduler reached"):
+        _cluster("nonsense")
 
 
 def test_the_old_command_name_points_to_the_new():
