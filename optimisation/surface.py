@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -21,9 +22,25 @@ def _terms(degree: int, n_vars: int = 3) -> list[tuple[int, ...]]:
     return [c for d in range(degree + 1) for c in itertools.combinations_with_replacement(range(n_vars), d)]
 
 
-def _matrix(u: np.ndarray, terms: list[tuple[int, ...]]) -> np.ndarray:
+@lru_cache(maxsize=16)
+def _factors(terms: tuple[tuple[int, ...], ...]) -> np.ndarray:
+    """Each term's variables as columns of indices (n_terms × the largest degree), padded with 3:
+    the column of ones that :func:`_matrix` appends."""
+    width = max((len(t) for t in terms), default=0) or 1
+    return np.array([list(t) + [3] * (width - len(t)) for t in terms], dtype=np.intp)
+
+
+def _matrix(u: np.ndarray, terms) -> np.ndarray:
+    """The terms' products at the points ``u`` (n × 3): the factors multiplied left to right, as
+    ``np.prod`` over each term's variables would (a factor of 1 changes no bit), in one pass for
+    all the terms: the objective evaluates a surface tens of thousands of times at one point."""
     u = np.atleast_2d(u)
-    return np.column_stack([np.prod(u[:, list(t)], axis=1) if t else np.ones(len(u)) for t in terms])
+    padded = np.column_stack([u, np.ones(len(u))])
+    index = _factors(tuple(terms))
+    m = padded[:, index[:, 0]]
+    for k in range(1, index.shape[1]):
+        m = m * padded[:, index[:, k]]
+    return m
 
 
 @dataclass(frozen=True)

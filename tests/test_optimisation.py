@@ -97,6 +97,17 @@ def surfaces():
     return (surface.fit(x, analytic(u, (0.2, -0.1, 0.4))), surface.fit(x, analytic(u, (-0.5, 0.3, -0.2))))
 
 
+def test_the_surfaces_terms_are_the_products_of_their_variables():
+    # the design matrix against its definition, term by term (math.prod: left to right, from 1)
+    import math
+
+    u = np.random.default_rng(3).uniform(-1, 1, (50, 3))
+    terms = surface._terms(4)
+    expected = np.array([[math.prod(row[v] for v in t) for t in terms] for row in u])
+    np.testing.assert_array_equal(surface._matrix(u, terms), expected)
+    np.testing.assert_array_equal(surface._matrix(u[7], terms), expected[7:8])  # one point, as the objective asks
+
+
 def test_a_polynomial_surface_recovers_a_cubic_exactly():
     x = grid(5)
     u = to_unit(x)
