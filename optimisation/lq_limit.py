@@ -159,7 +159,10 @@ def gain(source: Input, ratio: float, weighted: bool = False) -> np.ndarray:
     """The LQ-optimal feedback v = −K x (states of :class:`_Model`) for J = E[ẍ²] + ratio · E[z²]
     (``weighted``: E[ẍ_w²] + UNWEIGHTED_SHARE E[ẍ²] + ratio · E[z²]); c1 = 1 without loss: only
     c2 / c1 moves the optimum."""
-    m = _Model(source)
+    return _gain(_Model(source), ratio, weighted)
+
+
+def _gain(m: _Model, ratio: float, weighted: bool) -> np.ndarray:
     n = m.A.shape[0]
     Q = np.zeros((n, n))
     Q[0, 0] = ratio
@@ -188,13 +191,25 @@ def passive_gain(source: Input, k_per_mass: float, c_per_mass: float) -> np.ndar
     return K
 
 
-def _transfer(source: Input, K: np.ndarray, f: np.ndarray) -> tuple[_Model, np.ndarray]:
-    """The closed loop's (sI − A)⁻¹ G at frequencies ``f`` [Hz]: (states, len(f)), from the white noise."""
-    m = _Model(source)
+def _bins(m: _Model, K: np.ndarray, n: int, fs: float) -> np.ndarray:
+    """The closed loop's (sI − A)⁻¹ G from the white noise at the rfft bins of an ``n``-sample
+    record at ``fs`` [Hz]: (states, n // 2 + 1)."""
     lam, V = np.linalg.eig(m.A - m.B @ K)
     VinvG = np.linalg.solve(V, m.G)[:, 0]
-    s = 2j * np.pi * np.asarray(f, dtype=float)
-    return m, V @ (VinvG[:, None] / (s[None, :] - lam[:, None]))
+    s = 2j * np.pi * np.fft.rfftfreq(n, 1 / fs)
+    return V @ (VinvG[:, None] / (s[None, :] - lam[:, None]))
+
+
+def _on_record(m: _Model, K: np.ndarray, X: np.ndarray, spectrum: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    H = (m.Cf @ X)[0] + m.Df  # the shaping filter's response (the control does not reach its states)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.where(np.abs(H) > 0, spectrum / H, 0.0)
+    w[0] = 0.0
+    return np.fft.irfft(X[0] * w, n), np.fft.irfft((-K @ X)[0] * w, n)
+
+
+def _in_band(m: _Model, K: np.ndarray, X: np.ndarray, n: int, fs: float) -> float:
+    return float(np.sqrt(np.sum(2 * m.W * np.abs((K @ X[:, 1:])[0]) ** 2) * fs / n))
 
 
 def response(source: Input, K: np.ndarray, spectrum: np.ndarray, n: int, fs: float) -> tuple[np.ndarray, np.ndarray]:
@@ -204,21 +219,16 @@ def response(source: Input, K: np.ndarray, spectrum: np.ndarray, n: int, fs: flo
     at each bin the closed loop's transfer from the shaping filter's input, driven by the bin's
     acceleration over the filter's response. The record is the class's spectrum with random
     phases, so that input is white at every bin but DC, where the filter's response is 0."""
-    m, X = _transfer(source, K, np.fft.rfftfreq(n, 1 / fs))
-    H = (m.Cf @ X)[0] + m.Df  # the shaping filter's response (the control does not reach its states)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w = np.where(np.abs(H) > 0, spectrum / H, 0.0)
-    w[0] = 0.0
-    return np.fft.irfft(X[0] * w, n), np.fft.irfft((-K @ X)[0] * w, n)
+    m = _Model(source)
+    return _on_record(m, K, _bins(m, K, n, fs), spectrum, n)
 
 
 def acceleration_in_band(source: Input, K: np.ndarray, n: int, fs: float) -> float:
     """The r.m.s. of v = −K x [m/s²] from its spectrum up to fs/2 only: the closed loop's one-sided
     PSD 2W|H_v(j2πf)|² summed over the rfft bins of an ``n``-sample record at ``fs`` but DC (what
     a record at ``fs`` can hold of the covariance's E[v²], which counts every frequency)."""
-    f = np.fft.rfftfreq(n, 1 / fs)[1:]
-    _, X = _transfer(source, K, f)
-    return float(np.sqrt(np.sum(2 * source.W * np.abs((K @ X)[0]) ** 2) * fs / n))
+    m = _Model(source)
+    return _in_band(m, K, _bins(m, K, n, fs), n, fs)
 
 
 def front(source: Input, ratios: Sequence[float], weighted: bool = False) -> list[Point]:
@@ -311,13 +321,13 @@ def limit(conventional, optimum, cls: InputClass, duration: float, fs: float, se
     acc = excitation.synthesise(cls, duration, fs, seed)
     a_wp = rms_of(weight(acc, fs))
     source, X, n = shaped(cls), excitation.spectrum(cls, duration, fs, seed), round(duration * fs)
-    points = []
-    for r in ratios:
-        K = gain(source, r, weighted=True)
-        cov = closed_loop(source, K, r)
-        z, v = response(source, K, X, n, fs)
+    m, points = _Model(source), []
+    for r in ratios:  # one model, and one transfer per gain, for the covariance, the record and the band
+        K = _gain(m, r, weighted=True)
+        cov, bins = m.point(K, r), _bins(m, K, n, fs)
+        z, v = _on_record(m, K, bins, X, n)
         a_w = rms_of(weight(v, fs))
-        points.append(FrontPoint(r, cov.travel, cov.weighted, cov.acceleration, acceleration_in_band(source, K, n, fs),
+        points.append(FrontPoint(r, cov.travel, cov.weighted, cov.acceleration, _in_band(m, K, bins, n, fs),
                                  rms_of(z), a_w, rms_of(v), peak_to_peak(z), a_w / a_wp))
     conv, opt = measure(conventional, acc, fs, load), measure(optimum, acc, fs, load)
     travel = np.array([q.travel for q in points])
