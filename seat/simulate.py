@@ -121,12 +121,20 @@ def _check_rate(fs: float, substeps: int | None) -> int:
     return int(n_sub)
 
 
+def _friction_steps(P: np.ndarray, v_max: np.ndarray | float, fs: float) -> np.ndarray:
+    """Integrator steps per input sample that keep (β+γ)·v_max·h within MAX_FRICTION_RATE_STEP,
+    for one parameter vector or a row of them (0 without friction; not finite for a diverged run)."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        rate = np.where(P[..., kernel.K_FF] > 0, (P[..., kernel.BETA] + P[..., kernel.GAMMA]) * v_max, 0.0)
+        return np.ceil(rate / (fs * MAX_FRICTION_RATE_STEP) - 1e-9)
+
+
 def _substeps_for_friction(P: np.ndarray, v_max: float, fs: float, n_sub: int) -> int:
     """Substeps that keep (β+γ)·v_max·h within MAX_FRICTION_RATE_STEP (at least ``n_sub``)."""
-    rate = (P[kernel.BETA] + P[kernel.GAMMA]) * v_max if P[kernel.K_FF] > 0 else 0.0
-    if not math.isfinite(rate):
+    steps = float(_friction_steps(P, v_max, fs))
+    if not math.isfinite(steps):
         return n_sub  # the run diverged; _check_finite reports it
-    return max(n_sub, math.ceil(rate / (fs * MAX_FRICTION_RATE_STEP) - 1e-9))
+    return max(n_sub, int(steps))
 
 
 def _check_finite(out: np.ndarray, what: str) -> None:
@@ -265,11 +273,10 @@ def simulate_batch(seats: Sequence[SeatParameters], platform_acc: object, fs: fl
         numba.set_num_threads(use)
         try:
             kernel.run_shaker_batch(P, a_s, float(fs), n_sub, y0, sos, stats)
-            rate = np.where(P[:, kernel.K_FF] > 0, P[:, kernel.BETA] + P[:, kernel.GAMMA], 0.0) * stats[:, v_max]
-            too_fast = rate / (fs * MAX_FRICTION_RATE_STEP) > MAX_BATCH_SUBSTEPS
-            gone = ~np.isfinite(stats).all(axis=1) | too_fast  # not run again
-            finer = np.array([n_sub0 if gone[i] else _substeps_for_friction(P[i], float(stats[i, v_max]), fs, n_sub0)
-                              for i in range(len(seats))], np.int64)
+            steps = _friction_steps(P, stats[:, v_max], fs)
+            too_fast = steps > MAX_BATCH_SUBSTEPS
+            gone = ~np.isfinite(stats).all(axis=1) | ~np.isfinite(steps) | too_fast  # not run again
+            finer = np.where(gone, n_sub0, np.maximum(n_sub0, np.nan_to_num(steps))).astype(np.int64)
             again = np.flatnonzero(finer > n_sub)
             if again.size:
                 redone = np.empty((again.size, len(STATISTICS)))
