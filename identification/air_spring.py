@@ -23,9 +23,9 @@ from identification.common import (
     correlations,
     fit_panels,
     nrmse,
+    white_noise_level,
 )
 from identification.stage import Prior, Stage
-from identification.suspension import white_noise_level
 from seat.admissible import ceiling
 
 NAME = "air_spring"

@@ -19,16 +19,19 @@ from identification.common import (
     IdentificationError,
     RecordingSet,
     StageResult,
+    bias_corrected,
     bootstrap_spread,
     check_fit,
     correlations,
     cycle_frequency,
     fit_panels,
     nrmse,
+    residual_of,
     undetermined,
+    white_noise_level,
 )
 from identification.stage import Prior, Stage
-from identification.suspension import load_cell_force, motion_path, white_noise_level
+from identification.suspension import friction_stiffness, load_cell_force, motion_path, path_noise
 from seat.admissible import ceiling
 from seat.forces import buffer_force
 
@@ -154,11 +157,20 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
             values, errors = check_fit(NAME, result, found)
             values |= {n: getattr(prior, n) for n in weak}  # the model's force uses them; they are not reported
             replicates = _bootstrap(result, runs, data, prior, friction_samples or {}, residual)
+            # the displacement's noise on the buffers' steep law (up to 4e5 N/m at the deep run's
+            # end) biases the stiffnesses (k_d1 by about +4 % of itself, 0.7 σ, on every seat); the
+            # replicates show the same bias, which is taken off as the friction stage does
+            # whether a term is determined is judged on the fit and the replicates' spread (as every
+            # stage judges it); what is reported is bias-corrected, its σ with the bias in quadrature
             spread = bootstrap_spread(replicates)
-            errors = {n: max(errors[n], float(spread[k])) for k, n in enumerate(NAMES) if n in found}
-            new = {n: f"{values[n]:.4g} ± {errors[n]:.2g} with the bootstrap's spread, over half the value"
-                   for n in SECONDARY if n in found and errors[n] > 0.5 * abs(values[n])}
+            judged = {n: max(errors[n], float(spread[k])) for k, n in enumerate(NAMES) if n in found}
+            new = {n: f"{values[n]:.4g} ± {judged[n]:.2g} with the bootstrap's spread, over half the value"
+                   for n in SECONDARY if n in found and judged[n] > 0.5 * abs(values[n])}
             if not new:
+                fitted = np.array([values[n] for n in NAMES])
+                corrected, widened, bias, replicates = bias_corrected(fitted, replicates)
+                values |= {n: float(corrected[k]) for k, n in enumerate(NAMES) if n in found}
+                errors = {n: max(errors[n], float(widened[k])) for k, n in enumerate(NAMES) if n in found}
                 break
         weak |= new
         for buffer, terms in (("bottom", ("k_d1", "k_d3")), ("top", ("k_u1", "k_u3"))):
@@ -172,12 +184,23 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         result = lmfit.minimize(residual, held, args=(data,), method="least_squares", x_scale="jac")
     paper_only = lmfit.minimize(residual, make_params(), args=(data[:1],), method="least_squares", x_scale="jac")
 
-    fits, windows = [], []
+    fits, windows, residuals = [], [], []
     for z, F_b, r in data:
         model = buffer_force(z, *(values[n] for n in NAMES))
         contact = (z < values["d_d"]) | (z > values["d_u"])
         fits.append((r, z, F_b, model))
         windows.append(nrmse(model[contact], F_b[contact]))
+        # the path's noise through the buffers' and the friction's stiffness
+        fs = r.meta.sample_rate
+        _, v, v_smooth = motion_path(r.data["z"].to_numpy(), fs, cycle_frequency(r, "z"))
+        F_ff = load_cell_force(prior.replace(**values, reservoir=False), z, v, v_smooth, r.data["p_as"].to_numpy(),
+                               fs)[1]
+        coefficients, h = [values[n] for n in NAMES], 1e-6
+        k_b = (buffer_force(z + h, *coefficients) - buffer_force(z - h, *coefficients)) / (2 * h)
+        k_path = k_b + friction_stiffness(prior.replace(**values), F_ff, v)
+        moved = np.abs(k_path) * path_noise(r.data["z"].to_numpy(), fs)
+        residuals.append(residual_of(f"buffer contact, run {r.meta.run}", "F", model[contact] - F_b[contact],
+                                     r.data["F"].to_numpy(), moved[contact]))
     goodness = {"nrmse": nrmse(np.concatenate([f[3] for f in fits]), np.concatenate([f[2] for f in fits])),
                 "nrmse_contact": float(max(windows))}
 
@@ -203,7 +226,9 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         return ", ".join(f"{n} = {fit.params[n].value:.4g} ± {fit.params[n].stderr or float('nan'):.2g}"
                          for n in NAMES)
 
-    notes = [f"the paper's ±80 mm run alone: {describe(paper_only)}",
+    notes = ["bootstrap bias taken off (mean of the replicates less the fit): "
+             + ", ".join(f"{n} {b / f:+.2%}" for n, b, f in zip(NAMES, bias, fitted, strict=True) if n in found),
+             f"the paper's ±80 mm run alone: {describe(paper_only)}",
              f"with the deeper run: {describe(result)}"]
     report = (f"both runs:\n{lmfit.fit_report(result)}\n\nthe paper's ±80 mm run alone:\n"
               f"{lmfit.fit_report(paper_only)}")
@@ -211,7 +236,7 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
                                          f"({prior.name}) is held") for n, why in weak.items()}
     return StageResult(NAME, values, errors, report, goodness, [], correlations=correlations(result, found),
                        notes=notes, plot=plot, samples={n: replicates[:, k] for k, n in enumerate(NAMES)},
-                       not_determined=not_determined)
+                       not_determined=not_determined, residuals=residuals)
 
 
 STAGE = Stage(NAME, "eqs. 9-11 (restoring signs), §3.4, Fig. 6", {"buffers": ("F", "z", "p_as")}, tuple(NAMES),

@@ -45,6 +45,62 @@ class UndeterminedError(IdentificationError):
         return f"{self.value:.4g} ± {self.stderr:.2g}, the standard error over half the value"
 
 
+# a fit's residual on its informative window is systematic when its r.m.s. exceeds this many times
+# the channel's own white noise: a model that explains all but the noise leaves a ratio near 1, and
+# 3 leaves room for a coloured noise's estimate (a choice written before any result was seen)
+SYSTEMATIC_RATIO = 3.0
+
+
+@dataclass(frozen=True)
+class Residual:
+    """A fit's residual on one window, against the measured channel's own noise."""
+
+    window: str  # e.g. "reversals", "contact"
+    channel: str  # the measured channel, e.g. "F"
+    rms: float  # residual r.m.s. [the channel's SI unit]
+    noise: float  # the channel's white-noise r.m.s. [same unit], from its second differences
+    lag1: float  # the residual's lag-1 autocorrelation (0 for a white residual)
+
+    @property
+    def ratio(self) -> float:
+        return self.rms / self.noise if self.noise > 0 else math.inf
+
+    @property
+    def systematic(self) -> bool:
+        return self.ratio > SYSTEMATIC_RATIO
+
+    def line(self, stage: str, unit: str) -> str:
+        return (f"{stage} fit on its {self.window}: residual r.m.s. {self.rms:.3g} {unit}, {self.ratio:.1f} × the "
+                f"noise expected there ({self.noise:.2g} {unit}: the {self.channel} channel's and what its inputs "
+                f"carry in; systematic above {SYSTEMATIC_RATIO:g} ×), "
+                f"lag-1 autocorrelation {self.lag1:+.2f}")
+
+
+def white_noise_level(x: np.ndarray) -> float:
+    """r.m.s. of the white noise on a smooth signal, from its second differences (robust: MAD).
+
+    A smooth motion's second difference is nearly zero between its reversals; white noise of
+    r.m.s. σ gives second differences of r.m.s. σ√6.
+    """
+    d2 = np.diff(x, 2)
+    return float(np.median(np.abs(d2 - np.median(d2))) / 0.6745 / np.sqrt(6.0))
+
+
+def residual_of(window: str, channel: str, residual: np.ndarray, measured: np.ndarray,
+                propagated: np.ndarray | None = None) -> Residual:
+    """:class:`Residual` of ``residual`` (model − measured on the window) against the noise of the
+    whole ``measured`` channel (:func:`white_noise_level`), in quadrature with ``propagated``: the
+    r.m.s. of the noise the model's other inputs carry into it on the window (e.g. a displacement's
+    noise through the model's stiffness), per sample, in the channel's unit."""
+    r = np.asarray(residual, dtype=float)
+    noise = white_noise_level(np.asarray(measured, dtype=float)) if np.size(measured) > 2 else 0.0
+    if propagated is not None and np.size(propagated):
+        noise = float(np.hypot(noise, np.sqrt(np.mean(np.asarray(propagated, dtype=float) ** 2))))
+    c = r - r.mean()
+    lag1 = float(np.dot(c[:-1], c[1:]) / np.dot(c, c)) if r.size > 2 and np.any(c) else 0.0
+    return Residual(window, channel, float(np.sqrt(np.mean(r ** 2))) if r.size else 0.0, noise, lag1)
+
+
 @dataclass
 class StageResult:
     """One stage's identified values (SI) with standard errors, and how well the model fits."""
@@ -66,6 +122,8 @@ class StageResult:
     # the origin corrections [SI] this stage found for channels that recordings give as a change
     # from ride height (added to them by later stages, Prior.placed)
     origins: dict[str, float] = field(default_factory=dict)
+    # the fit's residual on its informative windows against the measured channel's noise
+    residuals: list[Residual] = field(default_factory=list)
 
 
 def nrmse(model: np.ndarray, measured: np.ndarray) -> float:
@@ -186,6 +244,27 @@ def bootstrap_spread(replicates: np.ndarray) -> np.ndarray:
     estimated from only B replicates."""
     b = replicates.shape[0]
     return np.std(replicates, axis=0, ddof=1) * float(stats.t.ppf(0.975, b - 1)) / 1.96
+
+
+def bias_corrected(fitted: np.ndarray, replicates: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(corrected values, their standard errors, the bias taken off, the replicates centred on the
+    corrected values with their spread widened by the bias) from a fit's values ``fitted`` (k,) and
+    its parametric bootstrap's ``replicates`` (B, k), each analysed as the recording was.
+
+    The replicates show the bias the analysis itself has (a noisy regressor's, errors in the
+    variables of a steep law): θ = 2θ̂ − mean θ*. The replicates' mean adds σ²/B to the corrected
+    value's variance, and the correction is itself uncertain by about its size, so the bias enters
+    the standard error in quadrature with the (widened, :func:`bootstrap_spread`) spread. A value
+    the replicates hold fixed keeps a zero spread.
+    """
+    b = replicates.shape[0]
+    bias = replicates.mean(axis=0) - fitted
+    corrected = fitted - bias
+    stderr = np.hypot(bootstrap_spread(replicates) * np.sqrt(1 + 1 / b), bias)
+    raw = np.std(replicates, axis=0, ddof=1)
+    widen = np.divide(np.hypot(raw, bias), raw, out=np.ones_like(raw), where=raw > 0)
+    centred = corrected + (replicates - replicates.mean(axis=0)) * widen
+    return corrected, stderr, bias, centred
 
 
 def autocorrelation_time(residual: np.ndarray) -> float:

@@ -21,15 +21,17 @@ from identification.common import (
     IdentificationError,
     RecordingSet,
     StageResult,
-    bootstrap_spread,
+    bias_corrected,
     check_fit,
     correlations,
     cycle_frequency,
     fit_panels,
     nrmse,
+    residual_of,
+    white_noise_level,
 )
 from identification.stage import Prior, Stage
-from identification.suspension import load_cell_force, motion_path, white_noise_level
+from identification.suspension import friction_stiffness, load_cell_force, motion_path, path_noise
 from seat.admissible import ceiling
 from seat.forces import suspension_force
 from seat.parameters import BOUC_WEN
@@ -115,6 +117,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac")
         check_fit(NAME, result, ["k_ff"])
     replicates = _bootstrap(result, runs, data, candidate, scale)
+    # where the runs cannot separate β and γ, β/γ is an assumption: its spread over RATIO_RANGE
+    assumed = _ratio_spread(result, residual) if not (shape and resolved) else None
     # bootstrap bias correction: the displacement's noise biases the loop's shape (γ by about one
     # σ); the replicates, analysed as the recording was, show the same bias, which is taken off
     # (θ = 2θ̂ - mean θ*). The replicates' mean adds σ²/BOOTSTRAP to the corrected value's variance,
@@ -122,13 +126,7 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     # bias scatters by 0.3 σ about a mean of up to 0.6 σ, and k_ff's true bias is larger than the
     # bootstrap's): the bias enters the standard error in quadrature with the spread.
     fitted = np.array([float(result.params[k].value) for k in NAMES])
-    bias = replicates.mean(axis=0) - fitted
-    corrected = fitted - bias
-    widened = np.hypot(bootstrap_spread(replicates) * np.sqrt(1 + 1 / BOOTSTRAP), bias)
-    # to the buffer stage: the replicates centred on the corrected values, their spread widened by the bias
-    raw = np.std(replicates, axis=0, ddof=1)
-    widen = np.divide(np.hypot(raw, bias), raw, out=np.ones_like(raw), where=raw > 0)  # held values stay held
-    replicates = corrected + (replicates - replicates.mean(axis=0)) * widen
+    corrected, widened, bias, replicates = bias_corrected(fitted, replicates)
     values, errors = {}, {}
     for n, name in enumerate(NAMES):
         values[name] = float(corrected[n])
@@ -136,13 +134,21 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     p = prior.replace(**values, reservoir=False)
     F_sat = values["k_ff"] / (values["beta"] + values["gamma"])
     F_sat_err = float(np.std(replicates[:, 0] / (replicates[:, 1] + replicates[:, 2]), ddof=1))
+    if assumed is not None:
+        shifts, u = assumed
+        errors = {k: float(np.hypot(errors[k], u[n])) for n, k in enumerate(NAMES)}
+        F_sat_err = float(np.hypot(F_sat_err, u[3]))
+        replicates = replicates + shifts  # the buffers stage sees the assumption's spread too
 
-    fits, windows = [], []
+    fits, windows, residuals = [], [], []
     for (z, v, vs, pa, F, fs), r in zip(data, runs, strict=True):
         F_model, F_ff = load_cell_force(p, z, v, vs, pa, fs)
         reversal = _near_reversals(vs, fs, 0.15)
         fits.append((r, F, F_model, F_ff, z))
         windows.append(nrmse(F_model[reversal], F[reversal]))
+        moved = np.abs(friction_stiffness(p, F_ff, v)) * path_noise(r.data["z"].to_numpy(), fs)
+        residuals.append(residual_of(f"reversals, run {r.meta.run}", "F", F_model[reversal] - F[reversal], F,
+                                     moved[reversal]))
     goodness = {"nrmse": nrmse(np.concatenate([f[2] for f in fits]), np.concatenate([f[1] for f in fits])),
                 "nrmse_reversals": float(max(windows))}
 
@@ -168,21 +174,62 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         why = (f"the displacement's resolution on the friction runs ({noise * 1e3:.3g} mm r.m.s. noise, "
                f"{per_sample * 1e3:.3g} mm a sample at the triangle's speed) is {step / travel:.2g} of the pre-sliding "
                f"travel F_sat/k_ff ≈ {travel * 1e3:.2g} mm (needed: under 1/{RESOLVED:g}); the loop's size "
-               f"k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N is fitted, its stiffness and shape are not: β, γ are "
+               f"k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N is fitted (its σ carries β/γ anywhere from "
+               f"{RATIO_RANGE[0]:.3g} to {RATIO_RANGE[1]:.3g}), its stiffness and shape are not: β, γ are "
                f"the starting set's ({prior.name}), k_ff = F_sat·(β+γ)")
         not_determined = {name: (values.pop(name), why) for name in NAMES}
         errors = {}
     elif not shape:
         why = (f"the friction runs have one rate ({rates[0]:.3g} Hz), which determines the loop's size, "
                f"k_ff/(β+γ) = {F_sat:.2f} ± {F_sat_err:.2f} N, not its shape (β − γ): β = γ = (β+γ)/2 assumed, "
-               "as Appendix A has them")
+               f"as Appendix A has them; k_ff's and F_sat's σ carry β/γ anywhere from {RATIO_RANGE[0]:.3g} to "
+               f"{RATIO_RANGE[1]:.3g} (k_ff ± {u[0]:.3g} N/m of it)")
         not_determined = {name: (values.pop(name), why) for name in ("beta", "gamma")}
         errors = {k: v for k, v in errors.items() if k in values}  # the replicates keep β, γ for the buffers
     return StageResult(NAME, values, errors, lmfit.fit_report(result), goodness, [], correlations=corr,
-                       notes=notes, plot=plot, samples=samples, not_determined=not_determined)
+                       notes=notes, plot=plot, samples=samples, not_determined=not_determined, residuals=residuals)
 
 
 BOOTSTRAP = 20  # replicates of the parametric bootstrap behind the friction's standard errors
+# β/γ a seat's friction plausibly has where the runs cannot tell β from γ (one rate, or a loop not
+# resolved): the assumption β/γ = 1 (or the starting set's) carries this range's spread, log-uniform
+RATIO_RANGE = (1 / 3, 3.0)
+
+
+def _ratio_spread(result, residual) -> tuple[np.ndarray, np.ndarray]:
+    """What the assumed β/γ does to the fit: (shifts (BOOTSTRAP, 3) of (k_ff, β, γ) to add to the
+    replicates, one stratified draw of β/γ each; the standard uncertainty (k_ff, β, γ, k_ff/(β+γ))
+    the assumption adds).
+
+    (k_ff, β, γ) are refitted with β/γ held at each end of RATIO_RANGE (β + γ fitted where the fit
+    fits it, else held), θ(ln β/γ) is taken piecewise linear through those and the fit, and ln β/γ
+    as uniform over the range (a rectangular distribution, GUM JCGM 100:2008 §4.3.7), propagated
+    by evaluating θ at 401 points (GUM Supplement 1's approach): u² is the mean of (θ − θ̂)².
+    """
+    s0, d0 = result.params["s"].value, result.params["d"].value
+    x0 = float(np.log((s0 + d0) / (s0 - d0)))
+    xs, thetas = [x0], [[result.params[k].value for k in NAMES]]
+    for r in RATIO_RANGE:
+        pars = result.params.copy()
+        if pars["s"].vary:
+            pars["d"].set(expr=f"s * {(r - 1) / (r + 1)!r}")
+        else:
+            pars["d"].set(value=s0 * (r - 1) / (r + 1), vary=False)
+        fit = lmfit.minimize(residual, pars, method="least_squares", x_scale="jac")
+        xs.append(float(np.log(r)))
+        thetas.append([fit.params[k].value for k in NAMES])
+    order = np.argsort(xs)
+    xs, thetas = np.array(xs)[order], np.array(thetas)[order]
+    thetas = np.column_stack([thetas, thetas[:, 0] / (thetas[:, 1] + thetas[:, 2])])
+    centre = np.array([np.interp(x0, xs, thetas[:, k]) for k in range(4)])
+
+    def at(x: np.ndarray) -> np.ndarray:
+        return np.column_stack([np.interp(x, xs, thetas[:, k]) for k in range(4)]) - centre
+
+    lo, hi = np.log(RATIO_RANGE)
+    u = np.sqrt(np.mean(at(np.linspace(lo, hi, 401)) ** 2, axis=0))
+    draws = lo + (hi - lo) * (np.random.default_rng(20262).permutation(BOOTSTRAP) + 0.5) / BOOTSTRAP
+    return at(draws)[:, :3], u
 
 
 def _bootstrap(result, runs, data, candidate, scale: float) -> np.ndarray:

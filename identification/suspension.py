@@ -93,11 +93,17 @@ def load_cell_force(p: seat.SeatParameters, z: np.ndarray, v_path: np.ndarray, v
     return F, F_ff
 
 
-def white_noise_level(x: np.ndarray) -> float:
-    """r.m.s. of the white noise on a smooth signal, from its second differences (robust: MAD).
+def path_noise(z: np.ndarray, fs: float) -> float:
+    """An upper bound [m] on the r.m.s. noise left on :func:`motion_path`'s path from the reading
+    ``z``: the reading's white noise through the path's local cubic (the isotonic fit after it
+    only lowers it further)."""
+    from identification.common import white_noise_level
+    window = max(5, 2 * round(SG_WINDOW_S * fs / 2) + 1)
+    gain = float(np.sqrt(np.sum(signal.savgol_coeffs(window, 3) ** 2))) if z.size > window else 1.0
+    return white_noise_level(z) * gain
 
-    A smooth motion's second difference is nearly zero between its reversals; white noise of
-    r.m.s. σ gives second differences of r.m.s. σ√6.
-    """
-    d2 = np.diff(x, 2)
-    return float(np.median(np.abs(d2 - np.median(d2))) / 0.6745 / np.sqrt(6.0))
+
+def friction_stiffness(p: seat.SeatParameters, F_ff: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """dF_ff/dz [N/m] of eq. 8 (γ term's sign corrected) along the motion, −k_ff − γ sgn(v) F + β |F|:
+    −k_ff at a reversal from rest, zero while sliding at saturation."""
+    return -p.k_ff - p.gamma * np.sign(v) * F_ff + p.beta * np.abs(F_ff)

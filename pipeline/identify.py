@@ -25,7 +25,7 @@ import numpy as np
 
 import seat
 from identification import stages as registry
-from identification.common import IdentificationError, RecordingSet, StageResult, Timer, covariance
+from identification.common import SYSTEMATIC_RATIO, IdentificationError, RecordingSet, StageResult, Timer, covariance
 from identification.stage import Prior, Stage
 from pipeline import provenance
 from pipeline.plotting import draw_forked, plt, save
@@ -133,6 +133,15 @@ def parameters_toml(p: SeatParameters, results: list[StageResult], stages: list[
     for name in NUMERIC:
         if name not in stage_of:
             lines.append(f'{name} = {{ value = {getattr(p, name)!r}, source = {toml_string(sources[name])} }}')
+    if any(r.residuals for r in results):
+        lines += ["", f"[residuals]  # each fit's residual on its informative windows [SI] against the channel's own "
+                      f"noise; systematic above {SYSTEMATIC_RATIO:g} times it"]
+        for r in results:
+            if r.residuals:
+                lines.append(f"{r.stage} = [" + ", ".join(
+                    f"{{ window = {toml_string(x.window)}, channel = {toml_string(x.channel)}, rms = {x.rms!r}, "
+                    f"noise = {x.noise!r}, lag1 = {x.lag1!r}, systematic = {'true' if x.systematic else 'false'} }}"
+                    for x in r.residuals) + "]")
     made = provenance.collect(sorted({path for r in results for path in r.inputs}))
     lines += ["", "[provenance]", f"package = {toml_string(made.package)}",
               f"commit = {toml_string(made.commit or '')}  # the checkout's; empty outside git",
@@ -196,6 +205,11 @@ def report_md(p: SeatParameters, results: list[StageResult], recordings_dir: Pat
                 *md_table(["parameter", "value", "± (1σ)", "unit", "relative", "SI"], rows)]
         out += ["", "Goodness of fit (NRMSE, relative to the measured range): "
                 + ", ".join(f"{k} {v:.4f}" for k, v in r.goodness.items()) + ".", ""]
+        for x in r.residuals:
+            flag = "**Systematic residual**: the model misses what the recording shows here; " if x.systematic else ""
+            out.append(f"- {flag}{x.line(r.stage, catalogue.CHANNELS[x.channel].unit)}")
+        if r.residuals:
+            out.append("")
         out += [f"- {note}" for note in r.notes]
         if r.notes:
             out.append("")

@@ -142,11 +142,16 @@ def _appendix_a(conds: list[Condition], campaign: Campaign) -> dict[str, tuple[f
     return out
 
 
-def _campaign_of(runs: list[RunComparison]) -> Campaign:
-    """The paper's campaign when the recordings hold its reference condition, else the one they
-    amount to (:func:`recordings.campaign.from_conditions`)."""
+def _campaign_of(runs: list[RunComparison], recordings_dir: Path) -> Campaign:
+    """The paper's campaign when the virtual rig recorded it (the folder's manifest has the rig's
+    configuration, and every condition is one of the paper's, its reference among them), else the
+    one the recordings amount to (:func:`recordings.campaign.from_conditions`): a laboratory's
+    recordings are never taken for the paper's, whatever their conditions."""
     keys = [(r.meta.seat, r.meta.load_mass, r.meta.excitation) for r in runs]
-    if any((s, m) == (PAPER.reference.seat, PAPER.reference.load) for s, m, _ in keys):
+    made = manifest.read(recordings_dir) or {}
+    papers = {(s, m, e) for s in PAPER.seats for m in PAPER.loads for e in PAPER.excitations}
+    if ("config" in made and set(keys) <= papers
+            and any((s, m) == (PAPER.reference.seat, PAPER.reference.load) for s, m, _ in keys)):
         return PAPER
     per = [keys.count(k) for k in dict.fromkeys(keys)]
     return from_conditions(list(dict.fromkeys(keys)), min(per), runs[0].meta.sample_rate,
@@ -172,7 +177,7 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
         classes = (campaign or PAPER).input_classes
         component_runs = thread_map(t.counted(lambda path: compare(path, component, classes)), shaker)
     seconds["shaker runs"] = t.seconds
-    campaign = campaign or _campaign_of(component_runs)
+    campaign = campaign or _campaign_of(component_runs, recordings_dir)
     ref = campaign.reference
     training = training_runs(shaker, ref.seat, ref.load)
     refinement, p, runs, unrefined = None, component, component_runs, []
@@ -192,12 +197,13 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
                     runs = thread_map(again.counted(lambda r: resimulated(r, p)), component_runs)
         seconds["refinement"] = t.seconds
     conds = conditions(runs, ref)
-    table = rows(conds, ref)
+    table = rows(conds, ref, paper=campaign.paper)
     with phase("Table 1 regression") as t:
-        appendix = _appendix_a(conds, campaign)
+        appendix = _appendix_a(conds, campaign) if campaign.paper else {}
     seconds["Table 1 regression"] = t.seconds
     with phase("Table 1 reproduced") as t:
-        reproduction = paper_checks.reproduce() if campaign.reference == PAPER.reference else None
+        reproduction = (paper_checks.reproduce() if campaign.paper and campaign.reference == PAPER.reference
+                        else None)
     seconds["Table 1 reproduced"] = t.seconds
     intervals, refused = {}, 0
     covariance = parameters.with_name("covariance.csv")
@@ -216,24 +222,25 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
         assumed = sensitivities(p, parameters, [c for c in conds if c.load == ref.load],
                                 refinement.chosen if refinement else ())
     seconds["assumptions"] = t.seconds
-    split = set(training)
+    split = set(training) if refinement is not None else set()  # without a refinement no run was fitted
     with phase("held-out comparison") as t:
         errs = errors(conds, split)
         component_errs = errors(conditions(component_runs, ref), split) if refinement else errs
     seconds["held-out comparison"] = t.seconds
     model = "component-only" if refinement is None else "refined"
-    found = (vchecks.table1_regression(appendix, ref)
+    found = ((vchecks.table1_regression(appendix, ref) if campaign.paper else [])
              + (paper_checks.checks(reproduction) if reproduction else [])
-             + vchecks.held_out(errs, model)
+             + [vchecks.split(errs, refinement is not None)] + vchecks.held_out(errs, model)
              + (vchecks.refinement(refinement) if refinement else unrefined)
              + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison)
              + vchecks.acceptance(conds, resonances, limits))
     if not table:
         found.append(vchecks.Check.not_applicable("Table 1", f"no shaker runs of the {ref.seat} seat at "
                                                   f"{ref.load:g} kg (the campaign's reference)"))
+    found += vchecks.fit_residuals(tomllib.loads(parameters.read_text(encoding="utf-8")).get("residuals", {}))
     found += [vchecks.Check(f"assumption {a.name}", None, a.line()) for a in assumed]
     return Validation(campaign, p, runs, conds, table, appendix, intervals, refused, samples, resonances, found,
-                      seconds, assumed, training, refinement, errs, component_errs, limits, reproduction)
+                      seconds, assumed, sorted(split), refinement, errs, component_errs, limits, reproduction)
 
 
 # --- what it writes ----------------------------------------------------------------------------

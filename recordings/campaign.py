@@ -54,6 +54,9 @@ class Campaign:
     reference: Reference
     comparison: Comparison | None
     classes: dict[str, InputClass] = field(default_factory=dict)  # the campaign's own excitations
+    # the paper's own campaign (its file says `paper = true`): only then do the paper's Table 1
+    # columns, its regression on the Appendix A seat and its reproduction appear in the results
+    paper: bool = False
 
     @property
     def input_classes(self) -> dict[str, InputClass]:
@@ -134,9 +137,12 @@ def parse(table: dict[str, Any], origin: str) -> Campaign:
         for e in comparison.excitations:
             if e not in excitations:
                 raise RecordingError(f"{cmp}: excitation {e!r} is not an excitation of [campaign]")
+    paper = c.get("paper", False)
+    if not isinstance(paper, bool):
+        raise RecordingError(f"{where}: paper must be true (the paper's own campaign) or false, got {paper!r}")
     return Campaign(_name(c, "name", where), seats, loads,
                     excitations, runs, _number(c, "shaker_duration_s", where),
-                    _number(c, "shaker_fs_hz", where), reference, comparison, classes)
+                    _number(c, "shaker_fs_hz", where), reference, comparison, classes, paper)
 
 
 def load(path: Path | str) -> Campaign:

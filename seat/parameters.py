@@ -275,7 +275,7 @@ def load(path: Path | str) -> SeatParameters:
     """
     table = _read_toml(path)
     # identification's files add what each value rests on; the parameter set is [seat] and [parameters]
-    unknown = set(table) - {"seat", "parameters", "identified", "not_identified", "provenance"}
+    unknown = set(table) - {"seat", "parameters", "identified", "not_identified", "residuals", "provenance"}
     if unknown:
         raise ParameterError(f"{path}: unknown section [{sorted(unknown)[0]}]")
     for section, entry in table.items():

@@ -161,3 +161,31 @@ def test_lab_c_gets_a_summary_and_a_report_of_its_own_campaign(lab_c):
     shaker = len([p for p in (root / "rec").glob("*.mcap") if "WNP_C" in p.name or "shaker" in p.name])
     rows = re.search(r'<table id="conditions">(.*?)</table>', page, re.S).group(1).count('<tr class="run">')
     assert rows == sum(len(c.runs) for c in s.conditions) > 0 and shaker >= rows
+
+
+def _summary(root) -> dict:
+    import json
+    return json.loads((root / "val" / "summary.json").read_text())
+
+
+def test_a_one_condition_campaign_gets_a_held_out_verdict(lab_b):
+    """Lab B runs one seat at one load under one excitation: there is no held-out condition, so
+    the refinement trains on run 1 and runs 2 and 3 are judged; the split is said."""
+    root, _, done = lab_b
+    assert done["validate"].returncode in (0, 1)
+    checks = (root / "val" / "checks.txt").read_text()
+    assert "report split: held-out runs within the conditions" in checks
+    verdict = [line for line in checks.splitlines()
+               if "mean SEAT error over 1 held-out conditions' held-out runs" in line]
+    assert len(verdict) == 1 and verdict[0].split()[0] in ("pass", "FAIL"), verdict
+    assert "travel, conventional 90 kg EM3 (training condition, its other runs)" in checks
+
+
+def test_a_labs_campaign_carries_none_of_the_papers_figures(lab_b, lab_c):
+    for root, _, _ in (lab_b, lab_c):
+        checks = (root / "val" / "checks.txt").read_text()
+        paper_lines = [line for line in checks.splitlines()
+                       if "regression" in line or "Appendix A seat" in line or "Table 1 reproduced" in line]
+        assert paper_lines == []
+        assert "paper:" not in (root / "val" / "table1.md").read_text()
+        assert _summary(root)["paper"] is None

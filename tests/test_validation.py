@@ -286,6 +286,32 @@ def test_a_campaign_with_other_loads_needs_no_code(tmp_path):
     assert "50 kg" not in report and "120 kg" not in report
 
 
+def test_a_labs_campaign_at_the_papers_condition_gets_none_of_the_papers_figures(tmp_path):
+    """A lab's campaign whose reference happens to be the paper's (conventional, 100 kg): its Table
+    1 has its own condition and no paper column, no regression on the Appendix A seat, no
+    reproduction; the paper's own campaign file says it is the paper's."""
+    text = (LAB_CAMPAIGN.replace('seats = ["conventional", "modified"]', 'seats = ["conventional"]')
+            .replace("loads_kg = [80.0]\n", "loads_kg = [100.0]\n", 1).replace('seat = "modified"', 'seat = "conventional"')
+            .replace("load_kg = 80.0", "load_kg = 100.0"))
+    text = text[:text.index("[comparison]")]
+    lab = campaign.parse(__import__("tomllib").loads(text), "lab")
+    assert campaign.PAPER.paper and not lab.paper
+    assert (lab.reference.seat, lab.reference.load) == ("conventional", 100.0)
+    rec = record_runs(tmp_path / "rec", Truth.from_modified(seat.modified()), RigConfig.for_campaign(lab, seed=6),
+                      ("shaker",))
+    seat.save(seat.modified(), tmp_path / "p.toml")
+    v = run(rec, tmp_path / "p.toml", samples=0, campaign=lab, refined=False)
+    assert [r["excitation"] for r in v.table] == ["EM3"]
+    assert all(r["paper_seat_sim"] == "" and r["paper_disp_sim_mm"] == "" for r in v.table)
+    assert not [c.name for c in v.checks if "regression" in c.name or "reproduced" in c.name]
+    assert v.reproduction is None
+    out = write(v, rec, tmp_path / "p.toml", tmp_path / "val")
+    assert "paper:" not in (out / "table1.md").read_text()
+    assert __import__("json").loads((out / "summary.json").read_text())["paper"] is None
+    with pytest.raises(campaign.RecordingError, match="paper must be true"):
+        campaign.parse(__import__("tomllib").loads(text.replace('name = "lab', 'paper = "yes"\nname = "lab')), "lab")
+
+
 @pytest.mark.parametrize(("text", "message"), [
     ("[campaign]\nname = 'x'", "runs_per_condition must be a whole number"),
     (LAB_CAMPAIGN.replace("loads_kg = [80.0]", "loads_kg = []", 1), "loads_kg must be a non-empty list"),
@@ -305,8 +331,8 @@ def test_a_bad_campaign_file_is_one_line_naming_the_entry(tmp_path, text, messag
 
 def test_recordings_without_a_campaign_file_make_their_own_and_conditions_not_run_are_not_failures(tmp_path):
     """A lab's shaker runs at 80 kg only, validated without --campaign: Table 1, Fig. 7 and the loads
-    check follow the conditions recorded; the paper's regression and the loads at 50 and 120 kg are
-    n/a with the reason, not failures; exit 0."""
+    check follow the conditions recorded; the paper's regression is not made (not the paper's
+    campaign), the loads at 50 and 120 kg are n/a with the reason, not failures; exit 0."""
     lab = campaign.parse(__import__("tomllib").loads(LAB_CAMPAIGN.replace("shaker_duration_s = 30.0",
                                                                           "shaker_duration_s = 60.0")), "lab")
     rec = record_runs(tmp_path / "rec", Truth.from_modified(seat.modified()), RigConfig.for_campaign(lab, seed=5),
@@ -316,8 +342,7 @@ def test_recordings_without_a_campaign_file_make_their_own_and_conditions_not_ru
                "--out", str(tmp_path / "val"))
     assert done.returncode == 0, done.stderr
     checks_txt = (tmp_path / "val" / "checks.txt").read_text()
-    assert "n/a    Table 1 regression: the paper's Table 1 is for the conventional seat at 100 kg; the campaign's " \
-           "reference is the conventional seat at 80 kg" in checks_txt
+    assert "regression" not in checks_txt  # a lab's campaign: none of the paper's Table 1 in its checks
     assert "FAIL" not in checks_txt and "pass   loads, EM3 80 kg: modified transmits less below 4 Hz" in checks_txt
     assert (tmp_path / "val" / "figures" / "fig7_conventional_80kg.png").exists()
     assert "not applicable" in done.stdout

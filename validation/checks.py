@@ -20,9 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from identification.common import SYSTEMATIC_RATIO
 from identification.refinement import COHERENCE_MIN, MIN_SEGMENTS, MOVE_LIMIT, Refinement
 from recordings.campaign import PAPER as PAPER_CAMPAIGN
 from recordings.campaign import Comparison, Reference
+from recordings.catalogue import CHANNELS
 from seat.parameters import UNITS
 from validation.heldout import Errors
 from validation.limits import Limits
@@ -161,37 +163,44 @@ def sign_counts(errs: list[Errors]) -> tuple[int, int, int]:
 
 
 def held_out(errs: list[Errors], model: str) -> list[Check]:
-    """The issue-14 targets on the held-out conditions of ``model`` (e.g. "refined"), and each
-    condition's errors (the training conditions' held-out runs reported, not judged)."""
+    """The held-out targets of ``model`` (e.g. "refined") on its held-out conditions, and each
+    condition's errors (the training conditions' held-out runs reported, not judged). A campaign
+    with no held-out condition (one seat at one load: every condition has its training run) is
+    judged on the runs held out within its conditions (runs 2…n)."""
     out = []
     judged = [e for e in errs if e.held_out]
+    within = not judged and bool(errs)  # every condition trained on: judge the runs it held out within them
+    if within:
+        judged = list(errs)
     for e in errs:
         where = "held out" if e.held_out else "training condition, its other runs"
         out.append(Check(f"{model} model, SEAT, {e.label} ({where})", None,
                          f"{e.seat_error:+.2%} over {e.runs} run(s)"))
-        if not e.held_out:
+        if e not in judged:
             continue
-        out.append(Check(f"{model} model, travel, {e.label} (held out)", abs(e.travel_error) <= TRAVEL_LIMIT,
+        out.append(Check(f"{model} model, travel, {e.label} ({where})", abs(e.travel_error) <= TRAVEL_LIMIT,
                          f"{e.travel_error:+.2%} (limit ±{TRAVEL_LIMIT:.0%}: {TRAVEL_SOURCE})",
                          limit=f"±{TRAVEL_LIMIT:.0%}", source=TRAVEL_SOURCE))
         if np.isfinite(e.worst_ha):
             coherent = int(np.isfinite(e.ha_errors).sum())
             eps = ha_random_error(e.segments)
-            out.append(Check(f"{model} model, |Ha|, {e.label} (held out)", abs(e.worst_ha) <= HA_LIMIT,
+            out.append(Check(f"{model} model, |Ha|, {e.label} ({where})", abs(e.worst_ha) <= HA_LIMIT,
                              f"worst of {coherent} coherent 1/3-octave bands {e.worst_ha:+.2%} (limit ±{HA_LIMIT:.0%}: "
                              f"issue 14's; one run's |H| at coherence 0.9 with its {e.segments} Welch averages has a "
                              f"random error of {eps:.1%}, Bendat & Piersol)", limit=f"±{HA_LIMIT:.0%}",
                              source="issue 14"))
         else:
-            out.append(Check.not_applicable(f"{model} model, |Ha|, {e.label} (held out)",
+            out.append(Check.not_applicable(f"{model} model, |Ha|, {e.label} ({where})",
                                             f"no 1/3-octave band of 0.5-10 Hz has coherence >= {COHERENCE_MIN} "
                                             f"(from at least {MIN_SEGMENTS} Welch segments)"))
     if not judged:
-        return [*out, Check.not_applicable(f"{model} model, held-out SEAT", "no held-out condition: every "
-                                           "condition has a training run")]
+        return [*out, Check.not_applicable(f"{model} model, held-out SEAT", "no held-out verdict: the campaign's "
+                                           "every shaker run is in the refinement's training split (a single run "
+                                           "of each condition), so no run is left to judge the model on")]
+    what = "conditions" if not within else "conditions' held-out runs"
     errors = np.array([e.seat_error for e in judged])
     limit = mean_seat_limit(len(judged))
-    out.append(Check(f"{model} model, mean SEAT error over {len(judged)} held-out conditions",
+    out.append(Check(f"{model} model, mean SEAT error over {len(judged)} held-out {what}",
                      abs(errors.mean()) <= limit,
                      f"{errors.mean():+.2%} (limit ±{limit:.2%}: issue 14's ±1.5 % at 15 conditions, as twice "
                      f"the standard error of a mean of {len(judged)} errors spread within ISO 10326-1's ±5 %, "
@@ -361,3 +370,37 @@ def acceptance(conds: list[Condition], resonances: list, limits: Limits) -> list
 
 
 __all__ = ["LOAD", "Check", "acceptance", "held_out", "iso_10326", "loads", "refinement", "table1_regression"]
+
+
+def fit_residuals(table: dict[str, list[dict]]) -> list[Check]:
+    """The identification's fits whose residual on an informative window is systematic (the
+    parameter file's [residuals]): reported with their size, no verdict on the seat, since the
+    values were still fitted; a lab reads them as where the model misses its seat."""
+    out = []
+    for stage, windows in table.items():
+        for w in windows:
+            if not w.get("systematic"):
+                continue
+            ratio = w["rms"] / w["noise"] if w["noise"] > 0 else math.inf
+            unit = CHANNELS[w["channel"]].unit if w["channel"] in CHANNELS else ""
+            out.append(Check(f"systematic residual, {stage} fit ({w['window']})", None,
+                             f"residual r.m.s. {w['rms']:.3g} {unit}, {ratio:.1f} × the {w['channel']} channel's noise "
+                             f"({w['noise']:.2g} {unit}), lag-1 autocorrelation {w['lag1']:+.2f}",
+                             limit=f"{SYSTEMATIC_RATIO:g} × the channel's noise",
+                             source="a fit that explains all but the noise leaves about 1 ×"))
+    return out
+
+
+def split(errs: list[Errors], refined: bool) -> Check:
+    """Which runs the model was judged on, said once."""
+    if not refined:
+        how = "no refinement: every shaker run is judged against the component-identified model"
+    elif any(e.held_out for e in errs):
+        how = ("held-out conditions: the refinement fitted run 1 of each excitation at the reference condition; "
+               "the conditions none of whose runs it fitted are judged")
+    elif errs:
+        how = ("held-out runs within the conditions: the campaign has no condition the refinement did not train on, "
+               "so it fitted run 1 of each and runs 2…n are judged")
+    else:
+        how = "none: a single run of each condition, which the refinement fits; no held-out verdict"
+    return Check("split", None, how)

@@ -57,22 +57,25 @@ def of_reference(c: Condition, reference: Reference) -> bool:
     return c.seat == reference.seat and c.load == reference.load
 
 
-def rows(conds: list[Condition], reference: Reference = PAPER_CAMPAIGN.reference) -> list[dict[str, float | str]]:
+def rows(conds: list[Condition], reference: Reference = PAPER_CAMPAIGN.reference,
+         paper: bool = True) -> list[dict[str, float | str]]:
     """Table 1's rows: the reference seat and load (the paper's: conventional, 100 kg), one per
-    excitation of the paper's the recordings hold."""
+    excitation the recordings hold; the paper's figures beside them only with ``paper`` (the
+    paper's own campaign) and its reference condition."""
+    paper = paper and (reference.seat, reference.load) == (SEAT, LOAD)
     out = []
     for c in conds:
         if not of_reference(c, reference):
             continue
         s_sim, s_meas = c.mean("seat", "simulated").mean, c.mean("seat", "measured").mean
         d_sim, d_meas = c.mean("travel", "simulated").mean * 1e3, c.mean("travel", "measured").mean * 1e3
-        paper = PAPER.get(c.excitation, ("",) * 4)  # a campaign's own excitation: the paper has no figures
+        figures = PAPER.get(c.excitation, ("",) * 4) if paper else ("",) * 4  # empty: the paper has none
         out.append({"excitation": c.excitation, "seat_sim": s_sim, "seat_meas": s_meas,
                     "disp_sim_mm": d_sim, "disp_meas_mm": d_meas,
                     "seat_err_pct": 100 * abs(s_sim - s_meas) / s_meas,
                     "disp_err_pct": 100 * abs(d_sim - d_meas) / d_meas,
-                    "paper_seat_sim": paper[0], "paper_seat_meas": paper[2],
-                    "paper_disp_sim_mm": paper[1], "paper_disp_meas_mm": paper[3]})
+                    "paper_seat_sim": figures[0], "paper_seat_meas": figures[2],
+                    "paper_disp_sim_mm": figures[1], "paper_disp_meas_mm": figures[3]})
     order = {e: k for k, e in enumerate(EXCITATIONS)}
     out.sort(key=lambda r: (order.get(str(r["excitation"]), len(order)), r["excitation"]))
     return out
@@ -98,15 +101,23 @@ def to_csv(table: list[dict[str, float | str]]) -> str:
     return rows_csv(table, COLUMNS)
 
 
+def has_paper(table: list[dict[str, float | str]]) -> bool:
+    """Whether the rows carry the paper's figures (the paper's own campaign)."""
+    return any(not isinstance(r["paper_seat_sim"], str) for r in table)
+
+
 def to_markdown(table: list[dict[str, float | str]]) -> str:
-    """Table 1 as the paper lays it out, ours beside the paper's."""
+    """Table 1 as the paper lays it out, the paper's beside ours in the paper's own campaign."""
+    paper = has_paper(table)
     lines = ["| excitation | SEAT sim | SEAT meas | travel sim [mm] | travel meas [mm] | SEAT error [%] | "
-             "travel error [%] | paper: SEAT sim | SEAT meas | travel sim [mm] | travel meas [mm] |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "travel error [%] |" + (" paper: SEAT sim | SEAT meas | travel sim [mm] | travel meas [mm] |" if paper
+                                     else ""),
+             "|---|---|---|---|---|---|---|" + ("---|---|---|---|" if paper else "")]
     for r in table:
         name = str(r["excitation"]).replace("|", "\\|")  # a campaign's own excitation may hold one
         lines.append(f"| {name} | {r['seat_sim']:.3f} | {r['seat_meas']:.3f} | {r['disp_sim_mm']:.1f} | "
-                     f"{r['disp_meas_mm']:.1f} | {r['seat_err_pct']:.1f} | {r['disp_err_pct']:.1f} | "
-                     f"{_cell(r['paper_seat_sim'], '.3f')} | {_cell(r['paper_seat_meas'], '.3f')} | "
-                     f"{_cell(r['paper_disp_sim_mm'], 'g')} | {_cell(r['paper_disp_meas_mm'], 'g')} |")
+                     f"{r['disp_meas_mm']:.1f} | {r['seat_err_pct']:.1f} | {r['disp_err_pct']:.1f} |"
+                     + (f" {_cell(r['paper_seat_sim'], '.3f')} | {_cell(r['paper_seat_meas'], '.3f')} | "
+                        f"{_cell(r['paper_disp_sim_mm'], 'g')} | {_cell(r['paper_disp_meas_mm'], 'g')} |" if paper
+                        else ""))
     return "\n".join(lines) + "\n"
