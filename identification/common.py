@@ -96,7 +96,7 @@ def residual_of(window: str, channel: str, residual: np.ndarray, measured: np.nd
     noise = white_noise_level(np.asarray(measured, dtype=float)) if np.size(measured) > 2 else 0.0
     if propagated is not None and np.size(propagated):
         noise = float(np.hypot(noise, np.sqrt(np.mean(np.asarray(propagated, dtype=float) ** 2))))
-    c = r - r.mean()
+    c = r - r.mean() if r.size else r
     lag1 = float(np.dot(c[:-1], c[1:]) / np.dot(c, c)) if r.size > 2 and np.any(c) else 0.0
     return Residual(window, channel, float(np.sqrt(np.mean(r ** 2))) if r.size else 0.0, noise, lag1)
 

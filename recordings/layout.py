@@ -30,6 +30,9 @@ from seat import units
 
 LOAD_ON_SEAT, MOVING_MASS = "seat", "moving"  # what a stated load is: on the seat, or the rig's moving mass
 FRAMES = ("absolute", "change")  # a reading from its own zero, or a change from ride height
+# a change from ride height passes ride height: a column declared so whose every sample lies further
+# than this from zero [m] is a height from another zero (a choice written before any result)
+CHANGE_NEAR_ZERO = 1e-3
 
 
 def _appendix_a_origins() -> dict[str, float]:
@@ -347,5 +350,10 @@ def to_channels(readings: dict[str, np.ndarray], columns: tuple[Column, ...], p0
             x = units.array_to_si(x, c.unit, catalogue.CHANNELS[c.channel].unit, p0, c.reference_density)
         except units.UnitError as exc:
             raise RecordingError(f"{origin}: column {c.source!r}: {exc}") from None
+        if c.frame == "change" and x.size and float(np.min(np.abs(x))) > CHANGE_NEAR_ZERO:
+            raise RecordingError(f"{origin}: column {c.source!r} is declared a change from ride height but never "
+                                 f"comes within {CHANGE_NEAR_ZERO * 1e3:g} mm of zero (median "
+                                 f"{float(np.median(x)) * 1e3:.1f} mm, nearest {float(np.min(np.abs(x))) * 1e3:.1f} "
+                                 "mm): is it a height from its own zero (frame = \"absolute\")?")
         out[c.channel] = x + c.origin_si()
     return out

@@ -191,3 +191,23 @@ def test_a_folder_given_for_a_file_is_one_line(args, tmp_path):
     done = run_pipeline(*args)
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, done.stderr
     assert "docs: cannot read the" in done.stderr
+
+
+def test_a_change_from_ride_height_that_never_nears_zero_is_refused_with_its_median(exports, tmp_path):
+    """The friction runs' z written as a height above the lower stop (about 67 mm) into a column the
+    layout declares a change from ride height: it never passes ride height, so it is refused in one
+    line naming the file, the column and the median, and nothing is written."""
+    root, originals = exports
+    folder = tmp_path / "exports"
+    folder.mkdir()
+    for name, data in originals.items():
+        if name.startswith("Reibung"):
+            above_stop = data.assign(z=2 * seat.modified().ride_height - data["z"] - seat.modified().d_d)
+            _friction_csv(above_stop, folder / f"{name}.csv")  # written as -(z - ride): 67 mm and more
+    (tmp_path / "layout.toml").write_text(LAYOUT)
+    done = run_pipeline("import", tmp_path / "layout.toml", folder, "--out", tmp_path / "rec")
+    assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+    assert "'Weg' is declared a change from ride height but never comes within 1 mm of zero (median 7" \
+           in done.stderr or "'Weg' is declared a change from ride height but never comes within 1 mm of zero (median" \
+           in done.stderr
+    assert "Reibung_" in done.stderr and not (tmp_path / "rec").exists()

@@ -149,14 +149,17 @@ def test_the_refined_set_is_a_parameter_file_and_recovers_the_rigs_inertia(valid
 
 
 def test_no_refine_validates_the_component_set_and_its_offset_fails(validated, tmp_path):
-    """The component-only model's SEAT is above the measurement in every held-out condition (the
-    4 kg the model omits): the held-out mean and sign checks must fail it."""
+    """The component-only model's SEAT is above the measurement in every condition (the 4 kg the
+    model omits): nothing was fitted on the shaker runs, so all 18 are judged, and the held-out
+    mean and sign checks must fail it."""
     root, _ = validated
     done = cli("validate", "--recordings", str(root / "rec"), "--identification", str(root / "ident"),
                "--out", str(tmp_path / "val"), "--samples", "0", "--no-figures", "--no-refine")
     assert done.returncode == 1
-    assert "FAIL   component-only model, mean SEAT error over 15 held-out conditions" in done.stderr
-    assert "FAIL   component-only model, sign balance of the held-out SEAT errors: 15 above" in done.stderr
+    assert "FAIL   component-only model, mean SEAT error over 18 held-out conditions" in done.stderr
+    assert "FAIL   component-only model, sign balance of the held-out SEAT errors: 18 above" in done.stderr
+    checks = (tmp_path / "val" / "checks.txt").read_text()
+    assert "report split: no refinement: every shaker run is judged" in checks
     assert not (tmp_path / "val" / REFINED).exists()
 
 
