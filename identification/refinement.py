@@ -51,10 +51,14 @@ CORRELATION_MAX = 0.95  # and no chosen candidate is more correlated with it tha
 # half of Appendix A's m_s (7 kg): a scissors' links and rollers weigh a few kilograms
 # d_p: the pivots' and guides' viscous damping beside the damper (0 in the paper's model); its scale
 # a quarter of Appendix A's damper in z, d1/δ_d² ≈ 609 N s/m: a mechanism dissipates less than its damper
+# V_add, A_add, alpha_add: the modified seat's reservoir, which no characterisation test sees and a
+# lab's exports seldom state; their scales: V_add a quarter of Appendix A's 1.322 L (a volume read
+# from a drawing or catalogue, the reservoir's fittings and hose beside it), A_add and alpha_add half
+# of Appendix A's 0.1 m² and 25 W/(m² K) (a wall's area and its heat transfer known to a factor)
 CANDIDATES: dict[str, tuple[float, float | None]] = {
     "m_sh": (0.25, 3.5), "m_s": (0.25, 3.5), "d_p": (5.0, 150.0), "d1": (0.01, None), "k_ff": (0.01, None),
-    "A_ef": (0.002, None)}
-RELATIVE_STEP = {"d1", "k_ff", "A_ef"}  # steps given as a fraction of the value
+    "A_ef": (0.002, None), "V_add": (0.01, 0.25 * 1.322e-3), "A_add": (0.01, 0.05), "alpha_add": (0.01, 12.5)}
+RELATIVE_STEP = {"d1", "k_ff", "A_ef", "V_add", "A_add", "alpha_add"}  # steps given as a fraction of the value
 
 
 class NotRefinable(IdentificationError):

@@ -345,6 +345,17 @@ def _pct(x: float) -> str:
     return "–" if not np.isfinite(x) else f"{x:+.2%}"
 
 
+def noise_md(runs: list[RunComparison]) -> str:
+    """The z transducer's noise and the share of the travel it adds, as the comparison reads it."""
+    if not runs:
+        return ""
+    sigma = np.array([r.z_noise for r in runs]) * 1e3
+    share = np.array([r.travel_noise_share for r in runs])
+    return (f"The simulated travel is read through the z transducer's noise as each recording shows it "
+            f"({sigma.min():.3g}–{sigma.max():.3g} mm r.m.s.), which adds {share.min():.2%}–{share.max():.2%} to a "
+            "run's peak-to-peak travel.")
+
+
 def held_out_md(v: Validation) -> list[str]:
     """Per condition, the component-only and the refined model's errors side by side, and the
     held-out conditions' mean and sign balance."""
@@ -352,7 +363,8 @@ def held_out_md(v: Validation) -> list[str]:
     out = ["## Held out: the runs the refinement did not fit", "",
            f"Training split: {', '.join(p.name for p in v.training) or 'none'}. Errors are (simulated − measured) "
            "/ measured over each condition's runs outside the split; |Ha|: the worst 1/3-octave band of "
-           f"0.5-10 Hz with coherence ≥ 0.9 (centres {', '.join(f'{f:.2g}' for f in band_centres())} Hz).", "",
+           f"0.5-10 Hz with coherence ≥ 0.9 (centres {', '.join(f'{f:.2g}' for f in band_centres())} Hz). "
+           + noise_md(v.runs), "",
            "| condition | split | runs | SEAT: component-only | SEAT: refined | travel: component-only | "
            r"travel: refined | worst \|Ha\|: component-only | refined |", "|---|---|---|---|---|---|---|---|---|"]
     for e, c in zip(v.errors, v.component_errors, strict=True):

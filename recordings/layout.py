@@ -29,7 +29,9 @@ from recordings.format import RecordingError, read_toml
 from seat import units
 
 LOAD_ON_SEAT, MOVING_MASS = "seat", "moving"  # what a stated load is: on the seat, or the rig's moving mass
-FRAMES = ("absolute", "change")  # a reading from its own zero, or a change from ride height
+# a reading from its own zero, a change from ride height, or (z only) a height above the lower stop
+FRAMES = ("absolute", "change", "above_lower_stop")
+ABOVE_STOP_CHANNELS = ("z",)
 # a change from ride height passes ride height: a column declared so whose every sample lies further
 # than this from zero [m] is a height from another zero (a choice written before any result)
 CHANGE_NEAR_ZERO = 1e-3
@@ -46,6 +48,9 @@ SUSPENSION_MASS = seat.conventional().m_s
 # a displacement given as a change from ride height is placed at Appendix A's value there; the
 # identification does not depend on this choice (d_d, d_u and h0 move with it, docs/identification.md)
 NOMINAL_ORIGIN: dict[str, float] = _appendix_a_origins()
+# a z given as a height above the lower stop is placed at Appendix A's d_d there (the buffers stage
+# then finds the seat's own contact points in that frame)
+NOMINAL_LOWER_STOP: float = seat.conventional().d_d
 
 
 @dataclass(frozen=True)
@@ -65,6 +70,8 @@ class Column:
     def origin_si(self) -> float:
         if self.frame == "absolute":
             return 0.0
+        if self.frame == "above_lower_stop":
+            return NOMINAL_LOWER_STOP if self.origin is None else self.origin
         return NOMINAL_ORIGIN.get(self.channel, 0.0) if self.origin is None else self.origin
 
     def describe(self) -> str:
@@ -76,6 +83,8 @@ class Column:
         if self.frame == "change":
             unit = catalogue.CHANNELS[self.channel].unit
             text += f", a change from ride height placed at {self.origin_si()!r} {unit}"
+        if self.frame == "above_lower_stop":
+            text += f", a height above the lower stop placed at {self.origin_si()!r} m"
         return text
 
 
@@ -269,7 +278,10 @@ def _column(source: str, spec: Any, where: str) -> Column:
     frame = spec.get("frame", "absolute")
     if frame not in FRAMES:
         raise RecordingError(f"{here}: frame {frame!r} (known: {', '.join(FRAMES)}: a reading from its own zero, "
-                             "or a change from ride height)")
+                             "a change from ride height, or a height above the lower stop)")
+    if frame == "above_lower_stop" and channel not in ABOVE_STOP_CHANNELS:
+        raise RecordingError(f"{here}: frame \"above_lower_stop\" is a height of the suspension (z), not of "
+                             f"{channel}")
     polarity = spec.get("polarity", 1)
     if polarity not in (1, -1):
         raise RecordingError(f"{here}: polarity {polarity!r} must be 1 or -1")
@@ -280,8 +292,9 @@ def _column(source: str, spec: Any, where: str) -> Column:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise RecordingError(f"{here}: {key} = {value!r} is not a number")
             numbers[key] = float(value)
-    if "origin" in numbers and frame != "change":
-        raise RecordingError(f"{here}: origin is the value at zero of a change from ride height (frame = \"change\")")
+    if "origin" in numbers and frame == "absolute":
+        raise RecordingError(f"{here}: origin is the value at a zero reading of a change from ride height or a "
+                             "height above the lower stop (frame = \"change\" or \"above_lower_stop\")")
     return Column(source, channel, unit, numbers.get("scale", 1.0), numbers.get("offset", 0.0), int(polarity),
                   frame, numbers.get("origin"), None if density is None else float(density))
 

@@ -197,7 +197,7 @@ def test_a_change_from_ride_height_that_never_nears_zero_is_refused_with_its_med
     """The friction runs' z written as a height above the lower stop (about 67 mm) into a column the
     layout declares a change from ride height: it never passes ride height, so it is refused in one
     line naming the file, the column and the median, and nothing is written."""
-    root, originals = exports
+    _, originals = exports
     folder = tmp_path / "exports"
     folder.mkdir()
     for name, data in originals.items():
@@ -207,7 +207,31 @@ def test_a_change_from_ride_height_that_never_nears_zero_is_refused_with_its_med
     (tmp_path / "layout.toml").write_text(LAYOUT)
     done = run_pipeline("import", tmp_path / "layout.toml", folder, "--out", tmp_path / "rec")
     assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
-    assert "'Weg' is declared a change from ride height but never comes within 1 mm of zero (median 7" \
-           in done.stderr or "'Weg' is declared a change from ride height but never comes within 1 mm of zero (median" \
-           in done.stderr
+    assert "'Weg' is declared a change from ride height but never comes within 1 mm of zero (median" in done.stderr
     assert "Reibung_" in done.stderr and not (tmp_path / "rec").exists()
+
+
+def test_a_height_above_the_lower_stop_is_a_frame_of_its_own(exports, tmp_path):
+    """z written as the height above the lower stop (0 at the stop, read the other way round) and
+    declared so: it comes back as the rig's z, placed at Appendix A's d_d (0.061 m); the frame is
+    refused for a channel that is not z."""
+    _, originals = exports
+    folder = tmp_path / "exports"
+    folder.mkdir()
+    p = seat.modified()
+    for name, data in originals.items():
+        if name.startswith("Reibung"):
+            _friction_csv(data.assign(z=data["z"] + p.ride_height - p.d_d), folder / f"{name}.csv")  # Weg = d_d - z
+    layout = LAYOUT.replace('frame = "change"', 'frame = "above_lower_stop"')
+    (tmp_path / "layout.toml").write_text(layout)
+    done = run_pipeline("import", tmp_path / "layout.toml", folder, "--out", tmp_path / "rec")
+    assert done.returncode == 0, done.stderr
+    for name, data in originals.items():
+        if name.startswith("Reibung"):
+            z = recordings.read(tmp_path / "rec" / f"{name}.mcap").data["z"].to_numpy()
+            assert np.max(np.abs(z - data["z"].to_numpy())) < 2e-9, name
+    (tmp_path / "bad.toml").write_text(layout.replace('"Druck" = { channel = "p_as", unit = "bar g" }',
+                                                      '"Druck" = { channel = "p_as", unit = "bar g", '
+                                                      'frame = "above_lower_stop" }'))
+    bad = run_pipeline("import", tmp_path / "bad.toml", folder, "--out", tmp_path / "rec2")
+    assert bad.returncode == 2 and "is a height of the suspension (z), not of p_as" in bad.stderr, bad.stderr

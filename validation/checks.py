@@ -260,16 +260,39 @@ def refinement(r: Refinement) -> list[Check]:
                 "information is none): nothing to compare with its component test"))
             continue
         limit = MOVE_LIMIT * math.hypot(sigma, prior.sigma)
+        cause = "beyond it the model's structure, not the value, is wrong"
+        if abs(delta) > limit:
+            suspects = assumed_suspects(r)
+            if suspects:
+                cause = ("beyond it, before the model's structure, the assumed values the same residual asks to move "
+                         "within their stated spread: " + ", ".join(suspects))
         out.append(Check(f"refinement, {n}: the shaker runs agree with its component test", abs(delta) <= limit,
                          f"the residual left asks {delta:+.4g} ± {sigma:.3g} {UNITS[n]} of {prior.value:.6g} "
-                         f"({prior.source} ±{prior.sigma:.3g}; limit ±{limit:.3g}, {MOVE_LIMIT:g} σ combined: beyond "
-                         "it the model's structure, not the value, is wrong)", limit=f"±{limit:.3g} {UNITS[n]}",
+                         f"({prior.source} ±{prior.sigma:.3g}; limit ±{limit:.3g}, {MOVE_LIMIT:g} σ combined: {cause})",
+                         limit=f"±{limit:.3g} {UNITS[n]}",
                          source=f"issue 14: {MOVE_LIMIT:g} σ, the step's and the component test's combined"))
     left = [n for n in r.names if n not in r.chosen]
     if left:
         out.append(Check("refinement, left at the component values", None,
                          "; ".join(f"{n}: {r.why[n]}" for n in left)))
     return out
+
+
+def assumed_suspects(r: Refinement) -> list[str]:
+    """The assumed values (no stage identifies them; not refined) the refinement's remaining
+    residual asks to move by a resolved amount (more than twice its σ) that stays within
+    MOVE_LIMIT of the assumption's stated spread: each could produce the residual a component
+    value is blamed for. Largest move first, each with what it asks."""
+    out = []
+    for n in r.names:
+        prior = r.priors[n]
+        if n in r.chosen or prior.source != "assumption":
+            continue
+        delta, sigma = r.asked.get(n, (math.nan, math.inf))
+        if math.isfinite(delta) and math.isfinite(sigma) and 2 * sigma < abs(delta) <= MOVE_LIMIT * prior.sigma:
+            out.append((abs(delta) / prior.sigma, f"{n} (assumed {prior.value:.4g} {UNITS[n]} ± {prior.sigma:.3g}; the "
+                                                  f"residual asks {delta:+.3g} ± {sigma:.2g})"))
+    return [text for _, text in sorted(out, reverse=True)]
 
 
 def iso_10326(conds: list[Condition]) -> list[Check]:

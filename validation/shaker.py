@@ -5,10 +5,17 @@ For a recording of seat ``conventional`` or ``modified`` at load m, the identifi
 acceleration, less its mean (an accelerometer's offset, which on a shaker that does not drift is
 the only mean there is), from static equilibrium at ride height. Measurement and simulation give
 the same quantities (:class:`Quantities`), and their relative errors follow.
+
+The simulation is read as the recording was: the relative displacement's transducer noise, as
+the recording itself shows it (white noise from its second differences), is added to the
+simulated z before its peak-to-peak travel is taken (seeded by the file's name), since a
+peak-to-peak of a noisy record exceeds the motion's by about the noise's extremes (0.05 mm is
++0.6 to +0.8 % of EM6's 11 mm). The share the noise adds is kept with each run.
 """
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -17,6 +24,7 @@ import pandas as pd
 
 import recordings
 import seat
+from identification.common import white_noise_level
 from recordings import catalogue
 from recordings.excitation import CLASSES, Conformance, InputClass, conformance
 from validation.metrics import (
@@ -80,8 +88,10 @@ class RunComparison:
     simulated: Quantities
     conformance: Conformance | None  # None when the input could not be checked against its class
     t: np.ndarray  # s
-    signals: dict[str, np.ndarray]  # a_platform, a_seat, z measured; a_seat_sim, z_sim simulated
+    signals: dict[str, np.ndarray]  # a_platform, a_seat, z measured; a_seat_sim, z_sim simulated (as read)
     unchecked: str = ""  # why the input was not checked against its class
+    z_noise: float = 0.0  # m, the z transducer's white noise r.m.s. added to the simulation
+    travel_noise_share: float = 0.0  # of the simulated travel as read, the share its noise adds
 
     @property
     def seat_error(self) -> float:
@@ -113,6 +123,16 @@ def simulate_run(p: seat.SeatParameters, platform_acc: np.ndarray, fs: float, lo
     """(seat acceleration [m/s²], relative displacement [m]) of ``p`` on the platform acceleration."""
     out = simulation(p, platform_acc, fs, load)
     return out["x_ddot"].to_numpy(), out["z"].to_numpy()
+
+
+def as_read(z_sim: np.ndarray, z_measured: np.ndarray, path: Path) -> tuple[np.ndarray, float, float]:
+    """(the simulated z with the transducer's noise the measured z shows [m], that noise's r.m.s.
+    [m], the share of the travel it adds): the simulation read through the same sensor."""
+    sigma = white_noise_level(z_measured)
+    seed = zlib.crc32(path.name.encode("utf-8"))
+    read = z_sim + np.random.default_rng(seed).normal(0.0, sigma, z_sim.size)
+    clean, noisy = peak_to_peak(z_sim), peak_to_peak(read)
+    return read, sigma, (1.0 - clean / noisy) if noisy > 0 else 0.0
 
 
 def readable(rec: recordings.Recording, path: Path) -> None:
@@ -152,10 +172,12 @@ def compare(path: Path, p: seat.SeatParameters, classes: dict[str, InputClass] =
         except recordings.RecordingError as error:
             unchecked = str(error)
     measured = quantities(a_p, a_s, z, fs)
-    simulated = quantities(a_p, a_sim, z_sim, fs, measured.a_w_platform)
+    z_read, sigma, share = as_read(z_sim, z, path)
+    simulated = quantities(a_p, a_sim, z_read, fs, measured.a_w_platform)
     return RunComparison(path, rec.meta, measured, simulated, check,
                          rec.data.index.to_numpy(),
-                         {"a_platform": a_p, "a_seat": a_s, "z": z, "a_seat_sim": a_sim, "z_sim": z_sim}, unchecked)
+                         {"a_platform": a_p, "a_seat": a_s, "z": z, "a_seat_sim": a_sim, "z_sim": z_read}, unchecked,
+                         sigma, share)
 
 
 def resimulated(run: RunComparison, p: seat.SeatParameters) -> RunComparison:
@@ -166,5 +188,7 @@ def resimulated(run: RunComparison, p: seat.SeatParameters) -> RunComparison:
         a_sim, z_sim = simulate_run(seat_for(p, run.meta), s["a_platform"], fs, run.meta.load_mass)
     except (seat.InputError, seat.ParameterError) as exc:
         raise ValidationError(STAGE, f"{run.path}: {exc}") from None
-    simulated = quantities(s["a_platform"], a_sim, z_sim, fs, run.measured.a_w_platform)
-    return replace(run, simulated=simulated, signals=s | {"a_seat_sim": a_sim, "z_sim": z_sim})
+    z_read, sigma, share = as_read(z_sim, s["z"], run.path)
+    simulated = quantities(s["a_platform"], a_sim, z_read, fs, run.measured.a_w_platform)
+    return replace(run, simulated=simulated, signals=s | {"a_seat_sim": a_sim, "z_sim": z_read}, z_noise=sigma,
+                   travel_noise_share=share)

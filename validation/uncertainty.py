@@ -20,7 +20,7 @@ import numpy as np
 import seat
 from seat.parallel import thread_map
 from validation.metrics import peak_to_peak, weighted_rms
-from validation.shaker import STAGE, ValidationError, seat_for, simulate_run
+from validation.shaker import STAGE, ValidationError, as_read, seat_for, simulate_run
 from validation.table1 import Condition
 
 SAMPLES = 40
@@ -92,7 +92,7 @@ def propagate(draws: list[seat.SeatParameters], cond: Condition,
             a_p = r.signals["a_platform"]
             a_sim, z_sim = simulate_run(seat_for(q, r.meta), a_p, r.meta.sample_rate, r.meta.load_mass)
             s.append(weighted_rms(a_sim, r.meta.sample_rate) / r.measured.a_w_platform)
-            d.append(peak_to_peak(z_sim))
+            d.append(peak_to_peak(as_read(z_sim, r.signals["z"], r.path)[0]))  # read as the run was
         return float(np.mean(s)), float(np.mean(d))
 
     seats, travels = zip(*thread_map(counted(one), draws), strict=True) if draws else ((), ())
