@@ -294,8 +294,8 @@ def test_a_labs_campaign_at_the_papers_condition_gets_none_of_the_papers_figures
     1 has its own condition and no paper column, no regression on the Appendix A seat, no
     reproduction; the paper's own campaign file says it is the paper's."""
     text = (LAB_CAMPAIGN.replace('seats = ["conventional", "modified"]', 'seats = ["conventional"]')
-            .replace("loads_kg = [80.0]\n", "loads_kg = [100.0]\n", 1).replace('seat = "modified"', 'seat = "conventional"')
-            .replace("load_kg = 80.0", "load_kg = 100.0"))
+            .replace("loads_kg = [80.0]\n", "loads_kg = [100.0]\n", 1)
+            .replace('seat = "modified"', 'seat = "conventional"').replace("load_kg = 80.0", "load_kg = 100.0"))
     text = text[:text.index("[comparison]")]
     lab = campaign.parse(__import__("tomllib").loads(text), "lab")
     assert campaign.PAPER.paper and not lab.paper
