@@ -181,6 +181,11 @@ class RecordingSet:
             if m.test_kind in readers:
                 self._usable(path, readers[m.test_kind])
 
+    def read(self, path: Path, stage: str) -> recordings.Recording:
+        """The recording at ``path`` of this folder, read strictly and found usable (once), for
+        ``stage``; not counted among the stages' inputs."""
+        return self._usable(path, stage)
+
     def _usable(self, path: Path, stage: str) -> recordings.Recording:
         """The recording at ``path``, read strictly and found usable (read once)."""
         if path not in self._read:

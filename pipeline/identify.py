@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 import seat
+from identification import frames
 from identification import stages as registry
 from identification.common import SYSTEMATIC_RATIO, IdentificationError, RecordingSet, StageResult, Timer, covariance
 from identification.stage import Prior, Stage
@@ -60,6 +61,13 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
         raise IdentificationError("recordings", f"no characterisation recording in {recs.folder} that a stage can "
                                   f"use (test kinds: {', '.join(catalogue.kinds_for(catalogue.CHARACTERISATION))}); "
                                   "nothing to identify")
+    stops = next((r.values for r in results if {"d_d", "d_u"} <= set(r.values)), None)
+    if stops is not None:  # one frame for the campaign: the positioned tests about the stops' mid-travel
+        try:
+            frames.check(recs, stops["d_d"], stops["d_u"])
+        except IdentificationError as exc:
+            exc.completed = list(results)
+            raise
     return prior.replace(name="identified"), results
 
 
