@@ -1,6 +1,6 @@
 """The coverage of identification's standard errors on seats unlike Appendix A.
 
-``python -m bench.seat_coverage [SEEDS] [FIRST] [--seats N]`` makes six seats (:func:`seats`: every
+``python -m bench.seat_coverage [SEEDS] [FIRST] [--seats N] [--json FILE]`` makes six seats (:func:`seats`: every
 determined parameter of Appendix A moved by 5-25 % in directions drawn once, with a fixed seed,
 before any result; β/γ from 0.5 to 2), records every characterisation test of each on the
 virtual rig with sensor noise only (seeds FIRST..FIRST+SEEDS-1), once with the rig's own
@@ -18,9 +18,11 @@ case on one core; the cases run on two processes.
 
 from __future__ import annotations
 
+import json
 import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
@@ -33,7 +35,8 @@ from recordings.virtual_rig import RigConfig, Truth, record_runs
 COVER = (0.90, 0.99)  # the share of ±1.96 σ intervals covering the truth, per parameter
 SUM_Z2_SHARE = 0.98  # of cases whose Σz² stays under its 99th percentile
 RATIOS = (0.5, 0.7, 1.4, 2.0, 0.6, 1.7)  # β/γ of the six seats
-LAB_SEEDS = 1000  # the lab-grade cases' noise seeds start here
+SEAT_SEEDS = 100  # seat k's noise seeds start at 100 k
+LAB_SEEDS = 1000  # the lab-grade cases' noise seeds start 1000 further on
 
 
 def seats(n: int = 6) -> list[seat.SeatParameters]:
@@ -61,8 +64,9 @@ def case(args: tuple[int, int, bool]) -> dict:
     k, seed, lab = args
     truth = seats()[k]
     with tempfile.TemporaryDirectory() as tmp:
-        # the lab-grade cases on seeds of their own (LAB_SEEDS on): the other tests' noise independent too
-        config = RigConfig.noise_only(seed=seed + LAB_SEEDS * lab, lab_grade_friction=lab)
+        # each seat and grade on noise seeds of its own: the same seed on two seats would draw the same
+        # noise, and their errors would not be independent cases
+        config = RigConfig.noise_only(seed=seed + SEAT_SEEDS * k + LAB_SEEDS * lab, lab_grade_friction=lab)
         folder = record_runs(tmp, Truth.from_modified(truth), config)
         _, results = run_stages(RecordingSet(folder), seat.modified())
     z, blocks = {}, []
@@ -83,10 +87,12 @@ def case(args: tuple[int, int, bool]) -> dict:
             "p99": sum_z2_percentile(corr)}
 
 
-def main(seeds: int = 20, first: int = 0, n_seats: int = 6) -> int:
+def main(seeds: int = 20, first: int = 0, n_seats: int = 6, keep: str | None = None) -> int:
     jobs = [(k, s, lab) for lab in (False, True) for k in range(n_seats) for s in range(first, first + seeds)]
     with ProcessPoolExecutor(2) as pool:
         done = list(pool.map(case, jobs))
+    if keep:  # every case's standard scores, for a closer look
+        Path(keep).write_text(json.dumps(done, indent=1), encoding="utf-8")
     misses = []
     print(f"{n_seats} seats x {seeds} seeds x 2 friction grades = {len(done)} cases, noise only")
     print(f"{'parameter':10s} {'cases':>5s} {'rig grade':>9s} {'lab grade':>9s} {'all':>6s}  mean z  spread z")
@@ -115,8 +121,7 @@ def main(seeds: int = 20, first: int = 0, n_seats: int = 6) -> int:
 
 
 if __name__ == "__main__":
-    numbers = [int(a) for a in sys.argv[1:] if not a.startswith("--")]
-    n = int(sys.argv[sys.argv.index("--seats") + 1]) if "--seats" in sys.argv else 6
-    if "--seats" in sys.argv:
-        numbers = [int(a) for a in sys.argv[1:sys.argv.index("--seats")] if not a.startswith("--")]
-    sys.exit(main(*numbers[:2], n_seats=n))
+    args = sys.argv[1:]
+    options = {k: args[args.index(k) + 1] for k in ("--seats", "--json") if k in args}
+    numbers = [int(a) for k, a in enumerate(args) if not a.startswith("--") and (k == 0 or args[k - 1] not in options)]
+    sys.exit(main(*numbers[:2], n_seats=int(options.get("--seats", 6)), keep=options.get("--json")))

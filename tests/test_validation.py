@@ -290,20 +290,30 @@ def test_a_campaign_with_other_loads_needs_no_code(tmp_path):
 
 
 def test_a_labs_campaign_at_the_papers_condition_gets_none_of_the_papers_figures(tmp_path):
-    """A lab's campaign whose reference happens to be the paper's (conventional, 100 kg): its Table
-    1 has its own condition and no paper column, no regression on the Appendix A seat, no
-    reproduction; the paper's own campaign file says it is the paper's."""
+    """A lab's one-condition campaign (one seat, one load, one excitation, three runs) whose
+    reference happens to be the paper's (conventional, 100 kg), on a seat the suite was not tuned
+    to: its Table 1 has its own condition and no paper column, no regression on the Appendix A
+    seat, no reproduction; there being no held-out condition, the refinement trains on run 1 and
+    runs 2 and 3 are judged, and the split says so. The paper's own campaign file says it is the
+    paper's."""
+    from tests.test_honest_uncertainty import moved_seat
     text = (LAB_CAMPAIGN.replace('seats = ["conventional", "modified"]', 'seats = ["conventional"]')
+            .replace("shaker_duration_s = 30.0", "shaker_duration_s = 80.0")
             .replace("loads_kg = [80.0]\n", "loads_kg = [100.0]\n", 1)
             .replace('seat = "modified"', 'seat = "conventional"').replace("load_kg = 80.0", "load_kg = 100.0"))
     text = text[:text.index("[comparison]")]
     lab = campaign.parse(__import__("tomllib").loads(text), "lab")
     assert campaign.PAPER.paper and not lab.paper
     assert (lab.reference.seat, lab.reference.load) == ("conventional", 100.0)
-    rec = record_runs(tmp_path / "rec", Truth.from_modified(seat.modified()), RigConfig.for_campaign(lab, seed=6),
-                      ("shaker",))
-    seat.save(seat.modified(), tmp_path / "p.toml")
-    v = run(rec, tmp_path / "p.toml", samples=0, campaign=lab, refined=False)
+    truth = moved_seat(0.5)
+    rec = record_runs(tmp_path / "rec", Truth.from_modified(truth), RigConfig.for_campaign(lab, seed=6), ("shaker",))
+    seat.save(truth, tmp_path / "p.toml")
+    v = run(rec, tmp_path / "p.toml", samples=0, campaign=lab)
+    assert v.refinement is not None and [p.name for p in v.training] == ["shaker_conventional_100kg_EM3_run1.mcap"]
+    split = next(c for c in v.checks if c.name == "split")
+    assert split.detail.startswith("held-out runs within the conditions")
+    verdict = [c for c in v.checks if c.name.endswith("mean SEAT error over 1 held-out conditions' held-out runs")]
+    assert len(verdict) == 1 and verdict[0].status in ("pass", "FAIL")
     assert [r["excitation"] for r in v.table] == ["EM3"]
     assert all(r["paper_seat_sim"] == "" and r["paper_disp_sim_mm"] == "" for r in v.table)
     assert not [c.name for c in v.checks if "regression" in c.name or "reproduced" in c.name]
