@@ -23,6 +23,7 @@ from identification.common import (
     correlations,
     fit_panels,
     nrmse,
+    residual_of,
     white_noise_level,
 )
 from identification.stage import Prior, Stage
@@ -208,8 +209,17 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
                 "nrmse_pressure_relaxation": nrmse(p_model_relax, p_r),
                 "nrmse_pressure_relaxation_hold": nrmse(p_model_relax[hold], p_r[hold])}
     stderr = {"A_ef": errors["A_ef"], "alpha_as": e_relax["alpha_as"]}
+    # against the noise expected: the load cell's with the pressure's through A_ef (eq. 3); the
+    # pressure's with the height reading's through the adiabatic volume law, κ p/h_as (eqs. 4-6)
+    F_model = A_ef * gauge + fit_area.params["F_0"].value
+    sigma_p = white_noise_level(slow.data["p_as"].to_numpy())
+    through_h = base.kappa * p_model_relax / h_r * white_noise_level(h_r)
+    residuals = [residual_of("slow triangle's force", "F", F_model - F, F, np.full(F.size, A_ef * sigma_p)),
+                 residual_of("hold after the compression", "p_as", p_model_relax[hold] - p_r[hold], p_r,
+                             through_h[hold])]
     return StageResult(NAME, {"A_ef": A_ef, "alpha_as": alpha}, stderr, report, goodness, [],
-                       correlations=correlations(fit_relax, ["alpha_as", "air_mass"]), notes=notes, plot=plot)
+                       correlations=correlations(fit_relax, ["alpha_as", "air_mass"]), notes=notes, plot=plot,
+                       residuals=residuals)
 
 
 STAGE = Stage(NAME, "eqs. 3-6 (A_ef), eq. 4 (α_as), §3.4, Fig. 3", {"air_spring": ("F", "p_as", "h_as")},

@@ -18,6 +18,7 @@ from identification.common import (
     cycle_frequency,
     fit_panels,
     nrmse,
+    residual_of,
 )
 from identification.stage import Prior, Stage
 from seat import admissible
@@ -122,9 +123,16 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
         ax.plot(grid, force(fit.params, grid), "k-", label="eq. 7")
         ax.legend()
 
+    # the damper's velocity is its fitted sine's, free of noise: the force channel's noise alone is expected
+    residuals = []
+    for n, (r, (t, _s, _v, F_run, _)) in enumerate(zip(runs, data, strict=True)):
+        u_run = motion(fit.params, n, t)[1]
+        half = np.abs(u_run) > 0.5 * np.max(np.abs(u_run))
+        residuals.append(residual_of(f"faster half, run {r.meta.run}", "F_d",
+                                     force(fit.params, u_run)[half] - F_run[half], F_run))
     return StageResult(NAME, values, errors, lmfit.fit_report(fit),
                        {"nrmse": nrmse(best, F), "nrmse_fast_half": nrmse(best[fast], F[fast])},
-                       [], correlations=correlations(fit, ["d1", "d2", "d3"]), plot=plot)
+                       [], correlations=correlations(fit, ["d1", "d2", "d3"]), plot=plot, residuals=residuals)
 
 
 STAGE = Stage(NAME, "eq. 7, §3.4, Fig. 4", {"damper": ("F_d", "v_d", "s_d")}, ("d1", "d2", "d3"), identify,

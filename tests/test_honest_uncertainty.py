@@ -87,3 +87,19 @@ def test_a_residual_the_model_cannot_explain_is_flagged(tmp_path):
     assert flagged, [x.ratio for x in stiff.residuals]
     assert all(x.ratio > SYSTEMATIC_RATIO for x in flagged)
     assert "noise expected there" in flagged[0].line("friction", "N")
+
+
+def test_a_damper_force_the_polynomial_cannot_follow_is_flagged(tmp_path):
+    """A 10 Hz ripple of 15 N on the damper's force (a loose mount ringing): eq. 7's polynomial in
+    the velocity cannot follow it, so the faster half's residual is several times the force
+    channel's noise and flagged; without it, not."""
+    from identification import damper
+    truth = moved_seat(2.0)
+    recs = _recordings(tmp_path, truth, ("damper",), seed=6)
+    clean = damper.identify(recs, Prior(truth))
+    assert len(clean.residuals) == 2 and not any(x.systematic for x in clean.residuals)
+    for rec in recs.find("damper", "damper"):
+        t = rec.data.index.to_numpy()
+        rec.data["F_d"] = rec.data["F_d"].to_numpy() + 15.0 * np.sin(2 * np.pi * 10.0 * t)
+    rippled = damper.identify(recs, Prior(truth))
+    assert all(x.systematic and x.ratio > 5 for x in rippled.residuals), [x.ratio for x in rippled.residuals]
