@@ -158,8 +158,8 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
             values |= {n: getattr(prior, n) for n in weak}  # the model's force uses them; they are not reported
             replicates = _bootstrap(result, runs, data, prior, friction_samples or {}, residual)
             # the displacement's noise on the buffers' steep law (up to 4e5 N/m at the deep run's
-            # end) biases the stiffnesses (k_d1 by about +4 % of itself, 0.7 σ, on every seat); the
-            # replicates show the same bias, which is taken off as the friction stage does
+            # end) biases the stiffnesses upwards (k_d1 by +1 to +4 % of itself); the replicates
+            # show the same bias, which is taken off as the friction stage does
             # whether a term is determined is judged on the fit and the replicates' spread (as every
             # stage judges it); what is reported is bias-corrected, its σ with the bias in quadrature
             spread = bootstrap_spread(replicates)

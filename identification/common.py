@@ -58,7 +58,7 @@ class Residual:
     window: str  # e.g. "reversals", "contact"
     channel: str  # the measured channel, e.g. "F"
     rms: float  # residual r.m.s. [the channel's SI unit]
-    noise: float  # the channel's white-noise r.m.s. [same unit], from its second differences
+    noise: float  # the noise expected there [same unit]: the channel's own white noise with what its inputs carry in
     lag1: float  # the residual's lag-1 autocorrelation (0 for a white residual)
 
     @property
@@ -76,14 +76,16 @@ class Residual:
                 f"lag-1 autocorrelation {self.lag1:+.2f}")
 
 
-def white_noise_level(x: np.ndarray) -> float:
-    """r.m.s. of the white noise on a smooth signal, from its second differences (robust: MAD).
+def white_noise_level(x: np.ndarray, order: int = 2) -> float:
+    """r.m.s. of the white noise on a smooth signal, from its differences of ``order`` (robust: MAD).
 
     A smooth motion's second difference is nearly zero between its reversals; white noise of
-    r.m.s. σ gives second differences of r.m.s. σ√6.
+    r.m.s. σ gives k-th differences of r.m.s. σ·√C(2k, k) (√6 for the second). A motion of
+    frequency f at rate fs leaves (2πf/fs)^k of its amplitude in them: a higher order for a
+    faster motion (a shaker run's z at a lab's 200 Hz).
     """
-    d2 = np.diff(x, 2)
-    return float(np.median(np.abs(d2 - np.median(d2))) / 0.6745 / np.sqrt(6.0))
+    d = np.diff(x, order)
+    return float(np.median(np.abs(d - np.median(d))) / 0.6745 / math.sqrt(math.comb(2 * order, order)))
 
 
 def residual_of(window: str, channel: str, residual: np.ndarray, measured: np.ndarray,

@@ -229,7 +229,10 @@ def _ratio_spread(result, residual) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = np.log(RATIO_RANGE)
     u = np.sqrt(np.mean(at(np.linspace(lo, hi, 401)) ** 2, axis=0))
     draws = lo + (hi - lo) * (np.random.default_rng(20262).permutation(BOOTSTRAP) + 0.5) / BOOTSTRAP
-    return at(draws)[:, :3], u
+    shifts = at(draws)[:, :3]
+    # centred: the replicates keep the stage's values as their mean (the buffers stage's bootstrap
+    # would take a mean shift for its own bias)
+    return shifts - shifts.mean(axis=0), u
 
 
 def _bootstrap(result, runs, data, candidate, scale: float) -> np.ndarray:

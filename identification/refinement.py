@@ -59,6 +59,7 @@ CANDIDATES: dict[str, tuple[float, float | None]] = {
     "m_sh": (0.25, 3.5), "m_s": (0.25, 3.5), "d_p": (5.0, 150.0), "d1": (0.01, None), "k_ff": (0.01, None),
     "A_ef": (0.002, None), "V_add": (0.01, 0.25 * 1.322e-3), "A_add": (0.01, 0.05), "alpha_add": (0.01, 12.5)}
 RELATIVE_STEP = {"d1", "k_ff", "A_ef", "V_add", "A_add", "alpha_add"}  # steps given as a fraction of the value
+RESERVOIR = ("V_add", "A_add", "alpha_add")  # candidates only the modified seat's runs can see
 
 
 class NotRefinable(IdentificationError):
@@ -366,6 +367,8 @@ def refine(parameters: Path, training: list[Path], start: seat.SeatParameters | 
         raise NotRefinable(STAGE, f"no band of {BAND_LOW:g}-{BAND_HIGH:g} Hz has coherence ≥ "
                                   f"{COHERENCE_MIN} in the training runs ({', '.join(r.path.name for r in runs)})")
     priors = priors_from(parameters, p)
+    if not any(r.meta.seat == "modified" for r in runs):  # the reservoir is shut off: nothing to see of it
+        priors = {n: v for n, v in priors.items() if n not in RESERVOIR}
     a0, z0 = _log_ratios(p, runs)
     start_rms = (_rms(a0), _rms(z0))
     scale = tuple(max(s, 1e-4) for s in start_rms)

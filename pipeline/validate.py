@@ -373,34 +373,37 @@ def held_out_md(v: Validation) -> list[str]:
                    f"{_pct(c.seat_error)} | {_pct(r.seat_error) if r else '–'} | {_pct(c.travel_error)} | "
                    f"{_pct(r.travel_error) if r else '–'} | {_pct(c.worst_ha)} | {_pct(r.worst_ha) if r else '–'} |")
     for name, errs in (("component-only", v.component_errors), ("refined", v.errors if both else [])):
-        held = [e for e in errs if e.held_out]
+        held, within = vchecks.judged_errors(errs)
         judged = np.array([e.seat_error for e in held])
         if judged.size:
             above, below, level = vchecks.sign_counts(held)
-            out += ["", f"{name}: mean SEAT error over {judged.size} held-out conditions {judged.mean():+.2%} "
+            what = "conditions' held-out runs" if within else "held-out conditions"
+            out += ["", f"{name}: mean SEAT error over {judged.size} {what} {judged.mean():+.2%} "
                     f"(limit ±{vchecks.mean_seat_limit(judged.size):.2%}); {above} above, {below} below the "
                     f"measurement, {level} level with it (within the standard error of the "
                     "measured mean SEAT); travel errors "
-                    f"{min(e.travel_error for e in errs if e.held_out):+.2%} to "
-                    f"{max(e.travel_error for e in errs if e.held_out):+.2%}."]
+                    f"{min(e.travel_error for e in held):+.2%} to {max(e.travel_error for e in held):+.2%}."]
     return [*out, "", *verdict_md(v), ""]
 
 
 def verdict_md(v: Validation) -> list[str]:
     """One paragraph: whether the validated model meets the held-out targets, and where it does
     not, by how much and what the refinement's diagnostics point at."""
-    judged = [e for e in v.errors if e.held_out]
-    failed = [c for c in v.failed if "held out" in c.name or "held-out" in c.name or c.name.startswith("refinement")]
+    judged, within = vchecks.judged_errors(v.errors)
+    failed = [c for c in v.failed if "held out" in c.name or "held-out" in c.name or "its other runs" in c.name
+              or c.name.startswith("refinement")]
     if not judged:
-        return ["**Verdict:** no held-out condition; the targets cannot be judged."]
+        return ["**Verdict:** no held-out verdict: every shaker run is in the refinement's training split (a single "
+                "run of each condition), so no run is left to judge the model on."]
+    what = "conditions' held-out runs (runs 2…n; their run 1 was fitted)" if within else "conditions"
     if not failed:
-        return [f"**Verdict:** the {v.model} model meets every held-out target on {len(judged)} conditions."]
+        return [f"**Verdict:** the {v.model} model meets every held-out target on {len(judged)} {what}."]
     seat = np.array([e.seat_error for e in judged])
     travel = max((e.travel_error for e in judged), key=abs)
     ha = [e.worst_ha for e in judged if np.isfinite(e.worst_ha)]
     worst_ha = max(ha, key=abs) if ha else float("nan")
     out = [f"**Verdict: the {v.model} model cannot represent this plant within the held-out targets.** Over "
-           f"{len(judged)} held-out conditions the mean SEAT error is {seat.mean():+.2%} (limit "
+           f"{len(judged)} {'held-out ' if not within else ''}{what} the mean SEAT error is {seat.mean():+.2%} (limit "
            f"±{vchecks.mean_seat_limit(len(judged)):.2%}), the largest travel error {travel:+.2%} (limit "
            f"±{vchecks.TRAVEL_LIMIT:.0%}), the largest |Ha| error {_pct(worst_ha)} (limit ±{vchecks.HA_LIMIT:.0%}); "
            f"{len(failed)} held-out or refinement checks failed."]
@@ -445,9 +448,10 @@ def report_md(v: Validation, recordings_dir: Path, parameters: Path) -> str:
                        f"{c.mean('seat', 'simulated').spread:.1%}; travel measured "
                        f"{c.mean('travel', 'measured').spread:.1%}, simulated "
                        f"{c.mean('travel', 'simulated').spread:.1%}")
-    out += ["", "### Regression: the Appendix A conventional seat on the same inputs", ""]
-    for exc, (s, d) in v.appendix_a.items():
-        out.append(f"- {exc}: SEAT {s:.4f}, travel {d * 1e3:.1f} mm")
+    if v.appendix_a:  # the paper's own campaign only
+        out += ["", "### Regression: the Appendix A conventional seat on the same inputs", ""]
+        for exc, (s, d) in v.appendix_a.items():
+            out.append(f"- {exc}: SEAT {s:.4f}, travel {d * 1e3:.1f} mm")
     out += ["", *(reproduction_md(v.reproduction) if v.reproduction else [])]
     out += [*(refinement_md(v.refinement) if v.refinement else []), *held_out_md(v)]
     out += ["## Checks", "", f"The {v.model} model's.", "", "```", *[c.line() for c in v.checks], "```", ""]

@@ -8,8 +8,9 @@ column or a sample rate); the delimiter and decimal mark; the protocol figures. 
 MATLAB .mat (v5, scipy.io) exports go through the same layout.
 
 Each column's reading r becomes, in SI: x = to_SI(polarity · (scale · r + offset)) + origin, the
-origin being 0 for an absolute reading and the channel's nominal value at ride height
-(:data:`NOMINAL_ORIGIN`, or the column's ``origin``) for a change from ride height.
+origin being 0 for an absolute reading, the channel's nominal value at ride height
+(:data:`NOMINAL_ORIGIN`, or the column's ``origin``) for a change from ride height, and the nominal
+lower stop (:data:`NOMINAL_LOWER_STOP`, or ``origin``) for z given as a height above the lower stop.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ ABOVE_STOP_CHANNELS = ("z",)
 # a change from ride height passes ride height: a column declared so whose every sample lies further
 # than this from zero [m] is a height from another zero (a choice written before any result)
 CHANGE_NEAR_ZERO = 1e-3
+LENGTHS = ("z", "h_as", "s_d", "x_platform")  # the displacement channels, in m
 
 
 def _appendix_a_origins() -> dict[str, float]:
@@ -363,10 +365,12 @@ def to_channels(readings: dict[str, np.ndarray], columns: tuple[Column, ...], p0
             x = units.array_to_si(x, c.unit, catalogue.CHANNELS[c.channel].unit, p0, c.reference_density)
         except units.UnitError as exc:
             raise RecordingError(f"{origin}: column {c.source!r}: {exc}") from None
-        if c.frame == "change" and x.size and float(np.min(np.abs(x))) > CHANGE_NEAR_ZERO:
+        if (c.frame == "change" and c.channel in LENGTHS and x.size
+                and float(np.min(np.abs(x))) > CHANGE_NEAR_ZERO):
             raise RecordingError(f"{origin}: column {c.source!r} is declared a change from ride height but never "
                                  f"comes within {CHANGE_NEAR_ZERO * 1e3:g} mm of zero (median "
                                  f"{float(np.median(x)) * 1e3:.1f} mm, nearest {float(np.min(np.abs(x))) * 1e3:.1f} "
-                                 "mm): is it a height from its own zero (frame = \"absolute\")?")
+                                 "mm): is it a height from its own zero (frame = \"absolute\") or above the lower "
+                                 "stop (frame = \"above_lower_stop\")?")
         out[c.channel] = x + c.origin_si()
     return out

@@ -29,3 +29,12 @@ def test_the_simulated_travel_is_read_through_the_transducers_noise():
     assert share == np.float64(share) and abs(share - (1 - peak_to_peak(motion) / peak_to_peak(read))) < 1e-12
     again = as_read(motion, measured, Path("run.mcap"))[0]
     assert np.array_equal(read, again)  # seeded by the file: the same inputs give the same figures
+
+
+def test_the_noise_is_estimated_beside_a_fast_motion_at_a_labs_rate():
+    """A 5 Hz, 5 mm motion at 200 Hz: its second differences carry as much motion as noise (the
+    estimate 25 % high); the fourth, which the comparison uses, give the 0.05 mm within 5 %."""
+    t = np.arange(36_000) / 200.0
+    measured = 0.005 * np.sin(2 * np.pi * 5.0 * t) + np.random.default_rng(1).normal(0.0, 5e-5, t.size)
+    sigma = as_read(np.zeros_like(t), measured, Path("lab.mcap"))[1]
+    assert abs(sigma / 5e-5 - 1) < 0.05, sigma

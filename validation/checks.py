@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from identification.common import SYSTEMATIC_RATIO
+from identification.common import SYSTEMATIC_RATIO, Residual
 from identification.refinement import COHERENCE_MIN, MIN_SEGMENTS, MOVE_LIMIT, Refinement
 from recordings.campaign import PAPER as PAPER_CAMPAIGN
 from recordings.campaign import Comparison, Reference
@@ -162,21 +162,27 @@ def sign_counts(errs: list[Errors]) -> tuple[int, int, int]:
     return above, below, len(errs) - above - below
 
 
+def judged_errors(errs: list[Errors]) -> tuple[list[Errors], bool]:
+    """The conditions the held-out targets are judged on, and whether they are the runs held out
+    within trained conditions: the held-out conditions where there are any; else (one seat at one
+    load: every condition has its training run) every condition's runs 2…n, a weaker test, since
+    the model was fitted to the same condition's run 1."""
+    held = [e for e in errs if e.held_out]
+    return (held, False) if held or not errs else (list(errs), True)
+
+
 def held_out(errs: list[Errors], model: str) -> list[Check]:
     """The held-out targets of ``model`` (e.g. "refined") on its held-out conditions, and each
     condition's errors (the training conditions' held-out runs reported, not judged). A campaign
     with no held-out condition (one seat at one load: every condition has its training run) is
     judged on the runs held out within its conditions (runs 2…n)."""
     out = []
-    judged = [e for e in errs if e.held_out]
-    within = not judged and bool(errs)  # every condition trained on: judge the runs it held out within them
-    if within:
-        judged = list(errs)
+    judged, within = judged_errors(errs)
     for e in errs:
         where = "held out" if e.held_out else "training condition, its other runs"
         out.append(Check(f"{model} model, SEAT, {e.label} ({where})", None,
                          f"{e.seat_error:+.2%} over {e.runs} run(s)"))
-        if e not in judged:
+        if not (e.held_out or within):
             continue
         out.append(Check(f"{model} model, travel, {e.label} ({where})", abs(e.travel_error) <= TRAVEL_LIMIT,
                          f"{e.travel_error:+.2%} (limit ±{TRAVEL_LIMIT:.0%}: {TRAVEL_SOURCE})",
@@ -248,6 +254,7 @@ def refinement(r: Refinement) -> list[Check]:
                              detail + f" (limit ±{MOVE_LIMIT:g} σ: issue 14; beyond it the component test and "
                              "the shaker disagree, a model structure error)", limit=f"±{MOVE_LIMIT:g} σ",
                              source="issue 14"))
+    suspects: list[str] | None = None  # the assumed values to check first, found once
     for n in r.names:
         if n in r.chosen or r.priors[n].source == "assumption":
             continue
@@ -262,7 +269,8 @@ def refinement(r: Refinement) -> list[Check]:
         limit = MOVE_LIMIT * math.hypot(sigma, prior.sigma)
         cause = "beyond it the model's structure, not the value, is wrong"
         if abs(delta) > limit:
-            suspects = assumed_suspects(r)
+            if suspects is None:
+                suspects = assumed_suspects(r)
             if suspects:
                 cause = ("beyond it, before the model's structure, the assumed values the same residual asks to move "
                          "within their stated spread: " + ", ".join(suspects))
@@ -280,9 +288,10 @@ def refinement(r: Refinement) -> list[Check]:
 
 def assumed_suspects(r: Refinement) -> list[str]:
     """The assumed values (no stage identifies them; not refined) the refinement's remaining
-    residual asks to move by a resolved amount (more than twice its σ) that stays within
-    MOVE_LIMIT of the assumption's stated spread: each could produce the residual a component
-    value is blamed for. Largest move first, each with what it asks."""
+    residual asks to move by a resolved amount (more than twice its σ, every other candidate free
+    within its prior) that stays within MOVE_LIMIT of the assumption's stated spread: moving one
+    of them would take up some of the residual a component value is blamed for, so they are to be
+    checked before the model's structure. Largest move first, each with what it asks."""
     out = []
     for n in r.names:
         prior = r.priors[n]
@@ -392,25 +401,28 @@ def acceptance(conds: list[Condition], resonances: list, limits: Limits) -> list
     return out
 
 
-__all__ = ["LOAD", "Check", "acceptance", "held_out", "iso_10326", "loads", "refinement", "table1_regression"]
+__all__ = ["LOAD", "Check", "acceptance", "assumed_suspects", "fit_residuals", "held_out", "iso_10326",
+           "judged_errors", "loads", "refinement", "split", "table1_regression"]
 
 
 def fit_residuals(table: dict[str, list[dict]]) -> list[Check]:
     """The identification's fits whose residual on an informative window is systematic (the
     parameter file's [residuals]): reported with their size, no verdict on the seat, since the
-    values were still fitted; a lab reads them as where the model misses its seat."""
+    values were still fitted; a lab reads them as where the model misses its seat. Entries that
+    are not this project's form are left out."""
     out = []
     for stage, windows in table.items():
-        for w in windows:
-            if not w.get("systematic"):
+        for w in windows if isinstance(windows, list) else []:
+            try:
+                x = Residual(str(w["window"]), str(w["channel"]), float(w["rms"]), float(w["noise"]),
+                             float(w["lag1"]))
+            except (KeyError, TypeError, ValueError):
                 continue
-            ratio = w["rms"] / w["noise"] if w["noise"] > 0 else math.inf
-            unit = CHANNELS[w["channel"]].unit if w["channel"] in CHANNELS else ""
-            out.append(Check(f"systematic residual, {stage} fit ({w['window']})", None,
-                             f"residual r.m.s. {w['rms']:.3g} {unit}, {ratio:.1f} × the {w['channel']} channel's noise "
-                             f"({w['noise']:.2g} {unit}), lag-1 autocorrelation {w['lag1']:+.2f}",
-                             limit=f"{SYSTEMATIC_RATIO:g} × the channel's noise",
-                             source="a fit that explains all but the noise leaves about 1 ×"))
+            if x.systematic:
+                unit = CHANNELS[x.channel].unit if x.channel in CHANNELS else ""
+                out.append(Check(f"systematic residual, {stage} fit ({x.window})", None, x.line(stage, unit),
+                                 limit=f"{SYSTEMATIC_RATIO:g} × the noise expected there",
+                                 source="a fit that explains all but the noise leaves about 1 ×"))
     return out
 
 
@@ -423,7 +435,8 @@ def split(errs: list[Errors], refined: bool) -> Check:
                "the conditions none of whose runs it fitted are judged")
     elif errs:
         how = ("held-out runs within the conditions: the campaign has no condition the refinement did not train on, "
-               "so it fitted run 1 of each and runs 2…n are judged")
+               "so it fitted run 1 of each and runs 2…n are judged (a weaker test than held-out conditions: the "
+               "same condition's run 1 was fitted)")
     else:
         how = "none: a single run of each condition, which the refinement fits; no held-out verdict"
     return Check("split", None, how)

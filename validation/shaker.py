@@ -125,10 +125,15 @@ def simulate_run(p: seat.SeatParameters, platform_acc: np.ndarray, fs: float, lo
     return out["x_ddot"].to_numpy(), out["z"].to_numpy()
 
 
+# the shaker's z noise from its 4th differences: a 5 Hz, 5 mm motion at a lab's 200 Hz leaves 0.12
+# mm in the second differences beside 0.12 mm of a 0.05 mm noise, and 0.003 mm in the fourth
+NOISE_ORDER = 4
+
+
 def as_read(z_sim: np.ndarray, z_measured: np.ndarray, path: Path) -> tuple[np.ndarray, float, float]:
     """(the simulated z with the transducer's noise the measured z shows [m], that noise's r.m.s.
     [m], the share of the travel it adds): the simulation read through the same sensor."""
-    sigma = white_noise_level(z_measured)
+    sigma = white_noise_level(z_measured, order=NOISE_ORDER)
     seed = zlib.crc32(path.name.encode("utf-8"))
     read = z_sim + np.random.default_rng(seed).normal(0.0, sigma, z_sim.size)
     clean, noisy = peak_to_peak(z_sim), peak_to_peak(read)

@@ -58,7 +58,7 @@ def of_reference(c: Condition, reference: Reference) -> bool:
 
 
 def rows(conds: list[Condition], reference: Reference = PAPER_CAMPAIGN.reference,
-         paper: bool = True) -> list[dict[str, float | str]]:
+         paper: bool = False) -> list[dict[str, float | str]]:
     """Table 1's rows: the reference seat and load (the paper's: conventional, 100 kg), one per
     excitation the recordings hold; the paper's figures beside them only with ``paper`` (the
     paper's own campaign) and its reference condition."""
