@@ -55,8 +55,8 @@ bench: $(DASK)
 
 # identification's accuracy and the coverage of its standard errors over 40 noise seeds (about
 # 25 minutes), then the friction stage at a lab's transducer over 20 seeds (about 2 minutes), then
-# six seats unlike Appendix A at both friction grades over 20 seeds (240 cases, about 1 to 2 hours
-# on two cores); exit 1 naming each miss of tests/bands.py, of the 2 % limit on k_ff/(beta+gamma),
+# six seats unlike Appendix A at both friction grades over 20 seeds (240 cases, 94 min on two
+# cores measured beside the test suite); exit 1 naming each miss of tests/bands.py, of the 2 % limit on k_ff/(beta+gamma),
 # of the 90-99 % coverage per parameter and of the 98 % share of sums of squared scores
 coverage: $(STAMP)
 	$(BIN)/python -m bench.identification_coverage 40
