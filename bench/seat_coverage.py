@@ -12,7 +12,7 @@ them from Appendix A, and measures:
   z are correlated within a stage: the percentile is that of Σ of the correlated squares, from
   the stages' correlation matrices by Monte Carlo); under it in at least 98 % of cases.
 
-The limits are the issue's, fixed before the first run. Exits 1 naming each miss. About 30 s a
+The limits were fixed before the first run. Exits 1 naming each miss. About 30 s a
 case on one core; the cases run on two processes.
 """
 
