@@ -1,41 +1,64 @@
 """One frame for the whole campaign: the tests the rig positions about ride height must sit where
-the buffers' contact points put it.
+the buffers' contact points put it, and the air spring tested alone where the geometry's line puts
+it at that ride height.
 
 The buffers stage finds the stops d_d and d_u in the frame of its own recordings' z; the seat is
 levelled to mid-travel, (d_d + d_u)/2 (eq. 2's ride height, DESIGN note 6). The geometry test
 (a triangle over the free travel) and the friction runs (±2 mm) are moved by the rig's actuator
-about that ride height, so the median of their z must lie there too; a test whose z sits further
-off was recorded or imported in another frame (a change from ride height placed at another
-origin, a height above a stop read as absolute), and every parameter identified from it would be
-placed wrongly without a sign in its fit. Refused, naming the test and the offset.
+about that ride height, so the median of their z must lie there too. The air spring alone is
+reciprocated about its own ride-height position, which the geometry's line (eq. 5's height,
+z/δ_as + h0) puts at (d_d + d_u)/(2 δ_as) + h0. A test that sits further off was recorded or
+imported in another frame (a change from ride height placed at another origin, a height above a
+stop read as absolute, an air-spring height from another base), and every parameter identified
+from it would be placed wrongly without a sign in its fit. Refused, naming the test and the offset.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from identification.common import IdentificationError, RecordingSet
+import seat
+from identification.common import IdentificationError, RecordingSet, StageResult
+from identification.stage import Prior
 
 STAGE = "frames"
 # how far a test positioned at ride height may sit from the buffers' mid-travel [m]: the levelling
 # a lab's height adjustment gives (a choice written before any result; the friction runs' ±2 mm and
 # the geometry's ±60 mm are both set about that point)
 RIDE_HEIGHT_TOLERANCE = 0.005
-POSITIONED = ("geometry", "friction")  # test kinds the actuator moves about ride height
+POSITIONED = ("geometry", "friction")  # test kinds the actuator moves about ride height (their z)
+AIR_SPRING_POSITIONED = ("air_spring",)  # the air spring alone, moved about its ride-height height (h_as)
 
 
-def check(recs: RecordingSet, d_d: float, d_u: float) -> None:
+def check(recs: RecordingSet, p: seat.SeatParameters, results: list[StageResult]) -> None:
     """Refuse the first test of :data:`POSITIONED` whose median z lies more than
-    RIDE_HEIGHT_TOLERANCE from the buffers' mid-travel (d_d + d_u)/2 [m]."""
-    ride = 0.5 * (d_d + d_u)
+    RIDE_HEIGHT_TOLERANCE from the buffers' mid-travel (d_d + d_u)/2 [m] of ``p``, and the first
+    of :data:`AIR_SPRING_POSITIONED` whose median h_as lies more than that tolerance, moved
+    through δ_as, from the geometry's height there, ride height/δ_as + h0 (eq. 5), when the
+    campaign's geometry test gave that line (an assumed line is no test's frame). A channel given
+    as a change from ride height is placed as the stages placed it (``results``' origins)."""
+    prior = Prior(p, {r.stage: r for r in results})
+    geometry_line = any({"h0", "delta_as"} <= set(r.values) for r in results)
+    ride = p.ride_height
+    h_ride, h_tolerance = ride / p.delta_as + p.h0, RIDE_HEIGHT_TOLERANCE / p.delta_as
+    # the z first: a geometry test in another frame moves h0, and the air spring's check with it
     for path, meta in recs.meta.items():
-        if meta.test_kind not in POSITIONED:
-            continue
-        z = recs.read(path, STAGE).data["z"].to_numpy()
-        offset = float(np.median(z)) - ride
-        if abs(offset) > RIDE_HEIGHT_TOLERANCE:
-            raise IdentificationError(STAGE, f"{path.name}: its z centres {offset * 1e3:+.1f} mm from the ride height "
-                                      f"the buffer tests put at {ride * 1e3:.1f} mm (mid-way between the stops "
-                                      f"{d_d * 1e3:.1f} and {d_u * 1e3:.1f} mm; tolerance ±"
-                                      f"{RIDE_HEIGHT_TOLERANCE * 1e3:g} mm): is its z in the same frame (absolute, "
-                                      "change from ride height, above the lower stop) as the buffer tests'?")
+        if meta.test_kind in POSITIONED:
+            offset = float(np.median(prior.placed(recs.read(path, STAGE), "z"))) - ride
+            if abs(offset) > RIDE_HEIGHT_TOLERANCE:
+                raise IdentificationError(STAGE, f"{path.name}: its z centres {offset * 1e3:+.1f} mm from the ride "
+                                          f"height the buffer tests put at {ride * 1e3:.1f} mm (mid-way between the "
+                                          f"stops {p.d_d * 1e3:.1f} and {p.d_u * 1e3:.1f} mm; tolerance ±"
+                                          f"{RIDE_HEIGHT_TOLERANCE * 1e3:g} mm): is its z in the same frame "
+                                          "(absolute, change from ride height, above the lower stop) as the buffer "
+                                          "tests'?")
+    for path, meta in recs.meta.items():
+        if meta.test_kind in AIR_SPRING_POSITIONED and geometry_line:
+            offset = float(np.median(prior.placed(recs.read(path, STAGE), "h_as"))) - h_ride
+            if abs(offset) > h_tolerance:
+                raise IdentificationError(STAGE, f"{path.name}: its h_as centres {offset * 1e3:+.1f} mm from the "
+                                          f"air-spring height the geometry test gives at ride height, "
+                                          f"{ride * 1e3:.1f} mm/δ_as + h0 = {h_ride * 1e3:.1f} mm (eq. 5; tolerance ±"
+                                          f"{h_tolerance * 1e3:.2g} mm, the levelling's ±"
+                                          f"{RIDE_HEIGHT_TOLERANCE * 1e3:g} mm through δ_as = {p.delta_as:.3g}): is "
+                                          "its h_as measured in the same frame as the geometry test's?")

@@ -16,7 +16,16 @@ from __future__ import annotations
 import lmfit
 import numpy as np
 
-from identification.common import IdentificationError, RecordingSet, StageResult, check_fit, fit_panels, nrmse
+from identification.common import (
+    IdentificationError,
+    RecordingSet,
+    StageResult,
+    check_fit,
+    fit_panels,
+    nrmse,
+    residual_of,
+    white_noise_level,
+)
 from identification.stage import Prior, Stage
 from recordings import catalogue
 from seat.admissible import ceiling
@@ -80,8 +89,13 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
 
     report = "\n\n".join(f"{channel}:\n{fit.fit_report()}" for channel, fit in fits.items())
     goodness = {f"nrmse_{c}": nrmse(f.best_fit, f.data) for c, f in fits.items()}
+    # each line against its channel's noise with z's carried in through the line's slope 1/δ
+    sigma_z = white_noise_level(z)
+    residuals = [residual_of(f"{channel} line over the stroke", channel, fit.best_fit - fit.data, fit.data,
+                             np.full(z.size, sigma_z * abs(fit.params["inverse_ratio"].value)))
+                 for channel, fit in fits.items()]
     return StageResult(NAME, values, stderr, report, goodness, [], plot=plot, notes=notes,
-                       not_determined=not_determined, origins=origins)
+                       not_determined=not_determined, origins=origins, residuals=residuals)
 
 
 def _isothermal(h, K, delta):

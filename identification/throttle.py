@@ -8,7 +8,16 @@ from __future__ import annotations
 import lmfit
 import numpy as np
 
-from identification.common import RecordingSet, StageResult, check_fit, correlations, fit_panels, nrmse
+from identification.common import (
+    RecordingSet,
+    StageResult,
+    check_fit,
+    correlations,
+    fit_panels,
+    nrmse,
+    residual_of,
+    white_noise_level,
+)
 from identification.stage import Prior, Stage
 from seat.admissible import ceiling
 from seat.forces import throttle_mass_flow
@@ -50,7 +59,22 @@ def identify(recs: RecordingSet, start: Prior) -> StageResult:
     return StageResult(NAME, values, errors, fit.fit_report(),
                        {"nrmse": nrmse(model_all[flowing], mdot[flowing]),
                         "nrmse_subcritical": nrmse(model_all[subcritical], mdot[subcritical])},
-                       [], correlations=correlations(fit, ["C", "b"]), plot=plot)
+                       [], correlations=correlations(fit, ["C", "b"]), plot=plot,
+                       residuals=[_residual(law, values, p_as, p_add, mdot, model_all, flowing)])
+
+
+def _residual(law, values, p_as, p_add, mdot, model, flowing):
+    """The flow fit's residual against the noise expected per sample: the flow meter's relative
+    noise (its level from the reading over the model) at each sample's flow, with the two
+    pressures' noise carried in through the law's slopes (eqs. 17-20)."""
+    m, r = model[flowing], (model - mdot)[flowing]
+    relative = white_noise_level(mdot[flowing] / np.where(m != 0, m, np.nan)) if np.all(m != 0) else 0.0
+    s_as, s_add = white_noise_level(p_as), white_noise_level(p_add)
+    through_as = 0.5 * (law(p_as + s_as, p_add, **values) - law(p_as - s_as, p_add, **values))
+    through_add = 0.5 * (law(p_as, p_add + s_add, **values) - law(p_as, p_add - s_add, **values))
+    spread = np.sqrt((relative * m) ** 2 + through_as[flowing] ** 2 + through_add[flowing] ** 2)
+    # the reading's noise is relative, so its level goes in per sample (the measured argument empty)
+    return residual_of("flowing part of the ramp", "mdot", r, np.empty(0), spread)
 
 
 STAGE = Stage(NAME, "eqs. 17-20, §4.4, Fig. 9c", {"throttle": ("p_as", "p_add", "mdot")}, ("C", "b"), identify,

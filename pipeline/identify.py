@@ -61,10 +61,9 @@ def run_stages(recs: RecordingSet, base: SeatParameters, stages: list[Stage] | N
         raise IdentificationError("recordings", f"no characterisation recording in {recs.folder} that a stage can "
                                   f"use (test kinds: {', '.join(catalogue.kinds_for(catalogue.CHARACTERISATION))}); "
                                   "nothing to identify")
-    stops = next((r.values for r in results if {"d_d", "d_u"} <= set(r.values)), None)
-    if stops is not None:  # one frame for the campaign: the positioned tests about the stops' mid-travel
+    if any({"d_d", "d_u"} <= set(r.values) for r in results):  # one frame for the campaign (identification.frames)
         try:
-            frames.check(recs, stops["d_d"], stops["d_u"])
+            frames.check(recs, prior, results)
         except IdentificationError as exc:
             exc.completed = list(results)
             raise

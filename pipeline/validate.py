@@ -232,7 +232,7 @@ def run(recordings_dir: Path, parameters: Path, samples: int = SAMPLES, campaign
              + (paper_checks.checks(reproduction) if reproduction else [])
              + [vchecks.split(errs, refinement is not None)] + vchecks.held_out(errs, model)
              + (vchecks.refinement(refinement) if refinement else unrefined)
-             + vchecks.iso_10326(conds) + vchecks.loads(conds, campaign.comparison)
+             + vchecks.iso_10326(conds) + vchecks.ride_height(conds) + vchecks.loads(conds, campaign.comparison)
              + vchecks.acceptance(conds, resonances, limits))
     if not table:
         found.append(vchecks.Check.not_applicable("Table 1", f"no shaker runs of the {ref.seat} seat at "

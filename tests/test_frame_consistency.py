@@ -1,5 +1,6 @@
 """One frame for the whole campaign: a test recorded or imported in another frame than the buffer
-tests' is refused, naming it and by how much (its own file, so that it runs beside test_frames.py)."""
+tests' (its z) or than the geometry test's (the air spring's height) is refused, naming it and by
+how much (its own file, so that it runs beside test_frames.py)."""
 
 from __future__ import annotations
 
@@ -12,21 +13,41 @@ from recordings.virtual_rig import RigConfig, Truth, record_runs
 from tests.test_identification import moved_truth
 
 
-def test_a_test_in_another_frame_is_refused_naming_it(tmp_path):
-    """The geometry test left in another frame (its z 12 mm off, as a change from ride height
-    placed at the default origin while the buffer tests are absolute): identify refuses, naming
-    the geometry recording and the offset, where it used to move h0 silently."""
-    base = record_runs(tmp_path / "rec", Truth.from_modified(moved_truth()), RigConfig.noise_only(seed=3))
-    folder = tmp_path / "mixed"
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    return record_runs(tmp_path_factory.mktemp("rec"), Truth.from_modified(moved_truth()), RigConfig.noise_only(seed=3))
+
+
+def _moved(base, folder, kind: str, channel: str, by: float):
+    """The campaign with test ``kind``'s ``channel`` moved by ``by`` [m], as another frame would."""
     folder.mkdir()
     for path in sorted(base.glob("*.mcap")):
         rec = recordings.read(path)
         data = rec.data.copy()
-        if rec.meta.test_kind == "geometry":
-            data["z"] = data["z"] + 0.012
+        if rec.meta.test_kind == kind:
+            data[channel] = data[channel] + by
         data.attrs["units"] = rec.units
         recordings.write(folder / path.name, rec.meta, data)
+    return folder
+
+
+def test_a_test_in_another_frame_is_refused_naming_it(campaign, tmp_path):
+    """The geometry test left in another frame (its z 12 mm off, as a change from ride height
+    placed at the default origin while the buffer tests are absolute): identify refuses, naming
+    the geometry recording and the offset, where it used to move h0 silently."""
+    folder = _moved(campaign, tmp_path / "mixed", "geometry", "z", 0.012)
     with pytest.raises(IdentificationError, match=r"stage frames: geometry\.mcap: its z centres \+1[12]\.\d mm from "
                                                   r"the ride height the buffer tests put at"):
+        identify(folder, tmp_path / "out", figures=False)
+    assert not (tmp_path / "out" / "parameters.toml").exists()
+
+
+def test_an_air_spring_measured_from_another_base_is_refused(campaign, tmp_path):
+    """The air spring tested alone with its height read from another base (8 mm lower, 23 mm of
+    suspension travel through δ_as ≈ 2.9, against the levelling's 5 mm): identify refuses, naming
+    the air-spring recording and its offset from the geometry's line (eq. 5) at ride height."""
+    folder = _moved(campaign, tmp_path / "mixed", "air_spring", "h_as", -0.008)
+    with pytest.raises(IdentificationError, match=r"stage frames: air_spring\.mcap: its h_as centres -[78]\.\d mm from "
+                                                  r"the air-spring height the geometry test gives at ride height"):
         identify(folder, tmp_path / "out", figures=False)
     assert not (tmp_path / "out" / "parameters.toml").exists()

@@ -103,3 +103,37 @@ def test_a_damper_force_the_polynomial_cannot_follow_is_flagged(tmp_path):
         rec.data["F_d"] = rec.data["F_d"].to_numpy() + 15.0 * np.sin(2 * np.pi * 10.0 * t)
     rippled = damper.identify(recs, Prior(truth))
     assert all(x.systematic and x.ratio > 5 for x in rippled.residuals), [x.ratio for x in rippled.residuals]
+
+
+def test_an_air_spring_height_off_the_geometrys_line_is_flagged(tmp_path):
+    """h_as bowed by 1 mm at the stroke's ends, (z - ride height)²/(60 mm)² (a linkage that is not
+    the paper's straight eq. 5 line): the line leaves that bow's r.m.s. over a uniform stroke,
+    √(4/45) mm = 0.30 mm, beside the transducer's 0.055 mm, so a ratio of about 5.5; s_d's line
+    stays clean. Without the bow neither is flagged."""
+    from identification import geometry
+    truth = moved_seat(2.0)
+    recs = _recordings(tmp_path, truth, ("geometry",), seed=8)
+    clean = geometry.identify(recs, Prior(truth))
+    assert len(clean.residuals) == 2 and not any(x.systematic for x in clean.residuals)
+    rec = recs.find("geometry", "geometry")[0]
+    u = (rec.data["z"].to_numpy() - truth.ride_height) / 0.06
+    rec.data["h_as"] = rec.data["h_as"].to_numpy() + 1e-3 * u**2
+    bowed = {x.channel: x for x in geometry.identify(recs, Prior(truth)).residuals}
+    assert bowed["h_as"].systematic and 4.5 < bowed["h_as"].ratio < 6.5, bowed["h_as"].ratio
+    assert not bowed["s_d"].systematic
+
+
+def test_a_flow_the_throttle_law_cannot_follow_is_flagged(tmp_path):
+    """The flow meter's reading rippled by 5 % of itself at 0.5 Hz (a regulator hunting): eqs.
+    17-20 follow the two pressures, not the ripple, whose r.m.s. of 5 %/√2 of the flow beside the
+    meter's own 1 % of reading makes a ratio of √(1 + 3.54²) = 3.7; without it, about 1."""
+    from identification import throttle
+    truth = moved_seat(2.0)
+    recs = _recordings(tmp_path, truth, ("throttle",), seed=9)
+    clean = throttle.identify(recs, Prior(truth))
+    assert len(clean.residuals) == 1 and not clean.residuals[0].systematic, clean.residuals[0].ratio
+    rec = recs.find("throttle", "throttle")[0]
+    t = rec.data.index.to_numpy()
+    rec.data["mdot"] = rec.data["mdot"].to_numpy() * (1 + 0.05 * np.sin(2 * np.pi * 0.5 * t))
+    rippled = throttle.identify(recs, Prior(truth)).residuals[0]
+    assert rippled.systematic and 3.2 < rippled.ratio < 4.2, rippled.ratio

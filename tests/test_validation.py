@@ -4,6 +4,7 @@ loads, and failures; plus the WNP calibration and the Table 1 regression on inpu
 from __future__ import annotations
 
 import csv
+import json
 import re
 import shutil
 import subprocess
@@ -24,7 +25,7 @@ from recordings.virtual_rig import RigConfig, Truth, plan, record_all, record_ru
 from tests.conftest import run_pipeline
 from validation import calibration, checks
 from validation.metrics import peak_to_peak, seat_factor
-from validation.table1 import COLUMNS, PAPER
+from validation.table1 import COLUMNS, PAPER, Condition
 
 ROOT = Path(__file__).resolve().parents[1]
 GOLDEN = ROOT / "tests" / "golden" / "table1.csv"
@@ -161,6 +162,33 @@ def test_no_refine_validates_the_component_set_and_its_offset_fails(validated, t
     checks = (tmp_path / "val" / "checks.txt").read_text()
     assert "report split: no refinement: every shaker run is judged" in checks
     assert not (tmp_path / "val" / REFINED).exists()
+
+
+def test_every_shaker_run_sits_in_the_characterisation_tests_frame(validated):
+    """The virtual rig levels each run at the ride height the buffer tests give: every condition's
+    "ride height" check passes (measured z's median within the levelling's ±5 mm of the
+    simulation's, levelled at the identified ride height)."""
+    root, _ = validated
+    found = json.loads((root / "val" / "summary.json").read_text(encoding="utf-8"))["checks"]
+    ride = [c for c in found if c["name"].startswith("ride height, ")]
+    assert len(ride) == 18 and all(c["status"] == "pass" for c in ride), [c for c in ride if c["status"] != "pass"]
+
+
+def test_a_shaker_run_in_another_frame_fails_naming_it():
+    """A run whose z was placed 12 mm off (another origin for its change from ride height) fails the
+    condition's ride-height check, naming the run and the offset; its neighbour at 1 mm passes."""
+    from types import SimpleNamespace
+
+    z = np.sin(np.linspace(0.0, 60.0, 3000)) * 0.02 + 0.134
+
+    def run(name, shift):
+        return SimpleNamespace(path=Path(name), signals={"z": z + shift, "z_sim": z})
+
+    good, bad = (Condition("conventional", 100.0, "EM3", (run("r1.mcap", 0.001), run("r2.mcap", shift)))
+                 for shift in (0.002, 0.012))
+    ok, off = checks.ride_height([good, bad])
+    assert ok.status == "pass" and "+2.0 mm (r2.mcap)" in ok.detail
+    assert off.status == "FAIL" and "+12.0 mm (r2.mcap; is its z in the characterisation tests' frame?)" in off.detail
 
 
 def test_table1_matches_the_golden_file(validated):

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from identification import frames
 from identification.common import SYSTEMATIC_RATIO, Residual
 from identification.refinement import COHERENCE_MIN, MIN_SEGMENTS, MOVE_LIMIT, Refinement
 from recordings.campaign import PAPER as PAPER_CAMPAIGN
@@ -328,6 +329,24 @@ def iso_10326(conds: list[Condition]) -> list[Check]:
                   else "; ".join(bad))
         out.append(Check(f"input class, {name}", not bad, detail, limit="10 % of the peak PSD",
                          source="HVLab's acceptance of a generated input (standards.md §3)"))
+    return out
+
+
+def ride_height(conds: list[Condition]) -> list[Check]:
+    """Each condition's shaker runs in the campaign's frame: the median of the measured z against
+    the simulation's, levelled at the identified ride height (eq. 2's equilibrium there), within
+    the levelling tolerance; a run in another frame (a change from ride height placed elsewhere, a
+    height above a stop) sits off by that frame's offset."""
+    out = []
+    for c in conds:
+        offsets = {r.path.name: float(np.median(r.signals["z"]) - np.median(r.signals["z_sim"])) for r in c.runs}
+        worst = max(offsets, key=lambda k: abs(offsets[k]))
+        ok = abs(offsets[worst]) <= frames.RIDE_HEIGHT_TOLERANCE
+        out.append(Check(f"ride height, {c.seat} {c.load:g} kg {c.excitation}", ok,
+                         f"measured z's median less the simulation's: {offsets[worst] * 1e3:+.1f} mm ({worst}"
+                         + ("" if ok else "; is its z in the characterisation tests' frame?") + ")",
+                         limit=f"±{frames.RIDE_HEIGHT_TOLERANCE * 1e3:g} mm",
+                         source="the seat's levelling at ride height (a lab's height adjustment)"))
     return out
 
 
