@@ -7,7 +7,8 @@ from __future__ import annotations
 import pytest
 
 import recordings
-from identification.common import IdentificationError
+from identification import frames
+from identification.common import IdentificationError, RecordingSet, StageResult
 from pipeline.identify import identify
 from recordings.virtual_rig import RigConfig, Truth, record_runs
 from tests.test_identification import moved_truth
@@ -44,10 +45,13 @@ def test_a_test_in_another_frame_is_refused_naming_it(campaign, tmp_path):
 
 def test_an_air_spring_measured_from_another_base_is_refused(campaign, tmp_path):
     """The air spring tested alone with its height read from another base (8 mm lower, 23 mm of
-    suspension travel through δ_as ≈ 2.9, against the levelling's 5 mm): identify refuses, naming
-    the air-spring recording and its offset from the geometry's line (eq. 5) at ride height."""
+    suspension travel through δ_as ≈ 2.9, against the levelling's 5 mm): the frame check refuses,
+    naming the air-spring recording and its offset from the geometry's line (eq. 5) at ride
+    height; the same campaign as recorded passes. (The check as identify runs it is the test above.)"""
+    truth = moved_truth()
+    geometry = StageResult("geometry", {"delta_as": truth.delta_as, "h0": truth.h0}, {}, "", {}, [])
+    frames.check(RecordingSet(campaign), truth, [geometry])
     folder = _moved(campaign, tmp_path / "mixed", "air_spring", "h_as", -0.008)
-    with pytest.raises(IdentificationError, match=r"stage frames: air_spring\.mcap: its h_as centres -[78]\.\d mm from "
+    with pytest.raises(IdentificationError, match=r"stage frames: air_spring\.mcap: its h_as centres -8\.\d mm from "
                                                   r"the air-spring height the geometry test gives at ride height"):
-        identify(folder, tmp_path / "out", figures=False)
-    assert not (tmp_path / "out" / "parameters.toml").exists()
+        frames.check(RecordingSet(folder), truth, [geometry])
