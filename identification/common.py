@@ -7,13 +7,15 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import lmfit
 import numpy as np
-from scipy import stats
 
 import recordings
 from recordings import RecordingError, catalogue, manifest
+
+if TYPE_CHECKING:  # the fits' result types only: the command line's start need not load lmfit
+    import lmfit
 
 
 class IdentificationError(RuntimeError):
@@ -249,6 +251,8 @@ def bootstrap_spread(replicates: np.ndarray) -> np.ndarray:
     """Standard errors from bootstrap replicates (B, k): their standard deviation, widened by
     t(0.975, B-1)/1.96 (1.068 for B = 20) so that ±1.96 of it is a 95 % interval although it is
     estimated from only B replicates."""
+    from scipy import stats  # here: loading scipy.stats costs the command line's start 0.8 s
+
     b = replicates.shape[0]
     return np.std(replicates, axis=0, ddof=1) * float(stats.t.ppf(0.975, b - 1)) / 1.96
 
