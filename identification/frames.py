@@ -28,19 +28,22 @@ STAGE = "frames"
 RIDE_HEIGHT_TOLERANCE = 0.005
 POSITIONED = ("geometry", "friction")  # test kinds the actuator moves about ride height (their z)
 AIR_SPRING_POSITIONED = ("air_spring",)  # the air spring alone, moved about its ride-height height (h_as)
+# the air spring alone sits on a fixture of its own, positioned in its own height as the seat is
+# levelled in z: the same tolerance, in h_as (not carried through δ_as, which would ask 1.7 mm of
+# a fixture no seat's height adjustment sets)
 
 
 def check(recs: RecordingSet, p: seat.SeatParameters, results: list[StageResult]) -> None:
     """Refuse the first test of :data:`POSITIONED` whose median z lies more than
     RIDE_HEIGHT_TOLERANCE from the buffers' mid-travel (d_d + d_u)/2 [m] of ``p``, and the first
-    of :data:`AIR_SPRING_POSITIONED` whose median h_as lies more than that tolerance, moved
-    through δ_as, from the geometry's height there, ride height/δ_as + h0 (eq. 5), when the
+    of :data:`AIR_SPRING_POSITIONED` whose median h_as lies more than that tolerance (in its own
+    height) from the geometry's height there, ride height/δ_as + h0 (eq. 5), when the
     campaign's geometry test gave that line (an assumed line is no test's frame). A channel given
     as a change from ride height is placed as the stages placed it (``results``' origins)."""
     prior = Prior(p, {r.stage: r for r in results})
     geometry_line = any({"h0", "delta_as"} <= set(r.values) for r in results)
     ride = p.ride_height
-    h_ride, h_tolerance = ride / p.delta_as + p.h0, RIDE_HEIGHT_TOLERANCE / p.delta_as
+    h_ride = ride / p.delta_as + p.h0
     # the z first: a geometry test in another frame moves h0, and the air spring's check with it
     for path, meta in recs.meta.items():
         if meta.test_kind in POSITIONED:
@@ -55,10 +58,9 @@ def check(recs: RecordingSet, p: seat.SeatParameters, results: list[StageResult]
     for path, meta in recs.meta.items():
         if meta.test_kind in AIR_SPRING_POSITIONED and geometry_line:
             offset = float(np.median(prior.placed(recs.read(path, STAGE), "h_as"))) - h_ride
-            if abs(offset) > h_tolerance:
+            if abs(offset) > RIDE_HEIGHT_TOLERANCE:
                 raise IdentificationError(STAGE, f"{path.name}: its h_as centres {offset * 1e3:+.1f} mm from the "
                                           f"air-spring height the geometry test gives at ride height, "
-                                          f"{ride * 1e3:.1f} mm/δ_as + h0 = {h_ride * 1e3:.1f} mm (eq. 5; tolerance ±"
-                                          f"{h_tolerance * 1e3:.2g} mm, the levelling's ±"
-                                          f"{RIDE_HEIGHT_TOLERANCE * 1e3:g} mm through δ_as = {p.delta_as:.3g}): is "
-                                          "its h_as measured in the same frame as the geometry test's?")
+                                          f"{ride * 1e3:.1f} mm/δ_as + h0 = {h_ride * 1e3:.1f} mm (eq. 5, δ_as = "
+                                          f"{p.delta_as:.3g}; tolerance ±{RIDE_HEIGHT_TOLERANCE * 1e3:g} mm): is its "
+                                          "h_as measured in the same frame as the geometry test's?")

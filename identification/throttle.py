@@ -67,12 +67,13 @@ def _residual(law, values, p_as, p_add, mdot, model, flowing):
     """The flow fit's residual against the noise expected per sample: the flow meter's relative
     noise (its level from the reading over the model) at each sample's flow, with the two
     pressures' noise carried in through the law's slopes (eqs. 17-20)."""
-    m, r = model[flowing], (model - mdot)[flowing]
-    relative = white_noise_level(mdot[flowing] / np.where(m != 0, m, np.nan)) if np.all(m != 0) else 0.0
+    nonzero = flowing & (model != 0)  # the reading over the model where the model has a flow
+    m, r = model[nonzero], (model - mdot)[nonzero]
+    relative = white_noise_level(mdot[nonzero] / m) if m.size > 2 else 0.0
     s_as, s_add = white_noise_level(p_as), white_noise_level(p_add)
     through_as = 0.5 * (law(p_as + s_as, p_add, **values) - law(p_as - s_as, p_add, **values))
     through_add = 0.5 * (law(p_as, p_add + s_add, **values) - law(p_as, p_add - s_add, **values))
-    spread = np.sqrt((relative * m) ** 2 + through_as[flowing] ** 2 + through_add[flowing] ** 2)
+    spread = np.sqrt((relative * m) ** 2 + through_as[nonzero] ** 2 + through_add[nonzero] ** 2)
     # the reading's noise is relative, so its level goes in per sample (the measured argument empty)
     return residual_of("flowing part of the ramp", "mdot", r, np.empty(0), spread)
 

@@ -44,8 +44,8 @@ def test_a_test_in_another_frame_is_refused_naming_it(campaign, tmp_path):
 
 
 def test_an_air_spring_measured_from_another_base_is_refused(campaign, tmp_path):
-    """The air spring tested alone with its height read from another base (8 mm lower, 23 mm of
-    suspension travel through δ_as ≈ 2.9, against the levelling's 5 mm): the frame check refuses,
+    """The air spring tested alone with its height read from another base (8 mm lower, against the
+    positioning's 5 mm): the frame check refuses,
     naming the air-spring recording and its offset from the geometry's line (eq. 5) at ride
     height; the same campaign as recorded passes. (The check as identify runs it is the test above.)"""
     truth = moved_truth()

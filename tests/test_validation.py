@@ -20,7 +20,7 @@ import seat
 from identification import refinement
 from pipeline.validate import OUTPUTS, REFINED, run, write
 from pipeline.validation_figures import figures
-from recordings import campaign, excitation
+from recordings import campaign, catalogue, excitation
 from recordings.virtual_rig import RigConfig, Truth, plan, record_all, record_runs
 from tests.conftest import run_pipeline
 from validation import calibration, checks
@@ -176,19 +176,24 @@ def test_every_shaker_run_sits_in_the_characterisation_tests_frame(validated):
 
 def test_a_shaker_run_in_another_frame_fails_naming_it():
     """A run whose z was placed 12 mm off (another origin for its change from ride height) fails the
-    condition's ride-height check, naming the run and the offset; its neighbour at 1 mm passes."""
+    condition's ride-height check, naming the run and the offset; a condition whose runs sit 1 and
+    2 mm off passes; runs that give z as a change from ride height are not judged."""
     from types import SimpleNamespace
 
     z = np.sin(np.linspace(0.0, 60.0, 3000)) * 0.02 + 0.134
 
     def run(name, shift):
-        return SimpleNamespace(path=Path(name), signals={"z": z + shift, "z_sim": z})
+        return SimpleNamespace(path=Path(name), signals={"z": z + shift, "z_sim": z}, meta=SimpleNamespace(extra={}))
 
     good, bad = (Condition("conventional", 100.0, "EM3", (run("r1.mcap", 0.001), run("r2.mcap", shift)))
                  for shift in (0.002, 0.012))
     ok, off = checks.ride_height([good, bad])
     assert ok.status == "pass" and "+2.0 mm (r2.mcap)" in ok.detail
     assert off.status == "FAIL" and "+12.0 mm (r2.mcap; is its z in the characterisation tests' frame?)" in off.detail
+    changed = run("r3.mcap", 0.012)
+    changed.meta.extra[catalogue.frame_key("z")] = catalogue.CHANGE
+    (skipped,) = checks.ride_height([Condition("conventional", 100.0, "EM3", (changed,))])
+    assert not skipped.applicable and "change from ride height" in skipped.detail
 
 
 def test_table1_matches_the_golden_file(validated):

@@ -23,6 +23,7 @@ import numpy as np
 from identification import frames
 from identification.common import SYSTEMATIC_RATIO, Residual
 from identification.refinement import COHERENCE_MIN, MIN_SEGMENTS, MOVE_LIMIT, Refinement
+from recordings import catalogue
 from recordings.campaign import PAPER as PAPER_CAMPAIGN
 from recordings.campaign import Comparison, Reference
 from recordings.catalogue import CHANNELS
@@ -335,15 +336,21 @@ def iso_10326(conds: list[Condition]) -> list[Check]:
 def ride_height(conds: list[Condition]) -> list[Check]:
     """Each condition's shaker runs in the campaign's frame: the median of the measured z against
     the simulation's, levelled at the identified ride height (eq. 2's equilibrium there), within
-    the levelling tolerance; a run in another frame (a change from ride height placed elsewhere, a
-    height above a stop) sits off by that frame's offset."""
+    the levelling tolerance; a run in another frame (a height above a stop read as absolute, an
+    origin placed elsewhere) sits off by that frame's offset. A run whose z is given as a change
+    from ride height has no absolute height to judge (the import placed it at a nominal one)."""
     out = []
     for c in conds:
-        offsets = {r.path.name: float(np.median(r.signals["z"]) - np.median(r.signals["z_sim"])) for r in c.runs}
+        judged = [r for r in c.runs if not catalogue.is_change(r.meta.extra, "z")]
+        name = f"ride height, {c.seat} {c.load:g} kg {c.excitation}"
+        if not judged:
+            out.append(Check.not_applicable(name, "every run gives z as a change from ride height: no absolute "
+                                            "height to compare"))
+            continue
+        offsets = {r.path.name: float(np.median(r.signals["z"]) - np.median(r.signals["z_sim"])) for r in judged}
         worst = max(offsets, key=lambda k: abs(offsets[k]))
         ok = abs(offsets[worst]) <= frames.RIDE_HEIGHT_TOLERANCE
-        out.append(Check(f"ride height, {c.seat} {c.load:g} kg {c.excitation}", ok,
-                         f"measured z's median less the simulation's: {offsets[worst] * 1e3:+.1f} mm ({worst}"
+        out.append(Check(name, ok, f"measured z's median less the simulation's: {offsets[worst] * 1e3:+.1f} mm ({worst}"
                          + ("" if ok else "; is its z in the characterisation tests' frame?") + ")",
                          limit=f"±{frames.RIDE_HEIGHT_TOLERANCE * 1e3:g} mm",
                          source="the seat's levelling at ride height (a lab's height adjustment)"))
