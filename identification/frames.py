@@ -47,7 +47,7 @@ def check(recs: RecordingSet, p: seat.SeatParameters, results: list[StageResult]
     # the z first: a geometry test in another frame moves h0, and the air spring's check with it
     for path, meta in recs.meta.items():
         if meta.test_kind in POSITIONED:
-            offset = float(np.median(prior.placed(recs.read(path, STAGE), "z"))) - ride
+            offset = _centre(recs, prior, path, "z") - ride
             if abs(offset) > RIDE_HEIGHT_TOLERANCE:
                 raise IdentificationError(STAGE, f"{path.name}: its z centres {offset * 1e3:+.1f} mm from the ride "
                                           f"height the buffer tests put at {ride * 1e3:.1f} mm (mid-way between the "
@@ -57,10 +57,15 @@ def check(recs: RecordingSet, p: seat.SeatParameters, results: list[StageResult]
                                           "tests'?")
     for path, meta in recs.meta.items():
         if meta.test_kind in AIR_SPRING_POSITIONED and geometry_line:
-            offset = float(np.median(prior.placed(recs.read(path, STAGE), "h_as"))) - h_ride
+            offset = _centre(recs, prior, path, "h_as") - h_ride
             if abs(offset) > RIDE_HEIGHT_TOLERANCE:
                 raise IdentificationError(STAGE, f"{path.name}: its h_as centres {offset * 1e3:+.1f} mm from the "
                                           f"air-spring height the geometry test gives at ride height, "
                                           f"{ride * 1e3:.1f} mm/δ_as + h0 = {h_ride * 1e3:.1f} mm (eq. 5, δ_as = "
                                           f"{p.delta_as:.3g}; tolerance ±{RIDE_HEIGHT_TOLERANCE * 1e3:g} mm): is its "
                                           "h_as measured in the same frame as the geometry test's?")
+
+
+def _centre(recs: RecordingSet, prior: Prior, path, channel: str) -> float:
+    """The median [m] of ``channel`` of the recording at ``path``, placed as the stages placed it."""
+    return float(np.median(prior.placed(recs.read(path, STAGE), channel)))
